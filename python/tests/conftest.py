@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -24,17 +26,18 @@ def home(home_path: Path) -> limp_py.Scene:
     return limp_py.Scene.from_spec(home_path)
 
 
-def limp_binary() -> Path | None:
-    """The built `limp` CLI: $LIMP_BIN, else the cargo target dirs' debug/release builds."""
+def limp_binary() -> Path:
+    """The `limp` CLI: $LIMP_BIN, else a debug/release build in the cargo target dir
+    ($CARGO_TARGET_DIR or target/), else built here with cargo."""
     env = os.environ.get("LIMP_BIN")
     if env:
         return Path(env)
-    targets = [REPO / "target"]
-    if "CARGO_TARGET_DIR" in os.environ:
-        targets.insert(0, Path(os.environ["CARGO_TARGET_DIR"]))
-    for target in targets:
-        for profile in ("debug", "release"):
-            candidate = target / profile / "limp"
-            if candidate.is_file():
-                return candidate
-    return None
+    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    for profile in ("debug", "release"):
+        candidate = target / profile / "limp"
+        if candidate.is_file():
+            return candidate
+    if shutil.which("cargo") is None:
+        pytest.fail("no limp binary: set LIMP_BIN or install cargo")
+    subprocess.run(["cargo", "build", "-q", "-p", "limp-cli"], cwd=REPO, check=True)
+    return target / "debug" / "limp"

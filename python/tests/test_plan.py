@@ -127,14 +127,9 @@ def test_plan_from_instruction(home: limp_py.Scene) -> None:
 
 
 def _cli_plan(args: list[str], out: Path) -> dict[str, object]:
-    binary = limp_binary()
-    if binary is None:
-        pytest.skip("no built `limp` binary (set LIMP_BIN or build limp-cli into the target dir)")
     proc = subprocess.run(
-        [str(binary), "plan", *args, "--output", str(out)], capture_output=True, text=True
+        [str(limp_binary()), "plan", *args, "--output", str(out)], capture_output=True, text=True
     )
-    if proc.returncode == 2 and "unrecognized" in proc.stderr:
-        pytest.skip(f"this `limp` binary predates `limp plan`: {proc.stderr.strip()}")
     assert proc.returncode == 0, proc.stderr
     result: dict[str, object] = json.loads(out.read_text())
     return result

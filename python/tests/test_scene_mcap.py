@@ -5,25 +5,21 @@ topics, schema names and encodings, the ``limp.scene`` metadata record and messa
 counts. When ``mcap-protobuf-support`` is installed, it also decodes the protobuf
 messages from the schemas stored in the file and checks the objects exactly.
 
-The ``limp`` binary is found from ``$LIMP_BIN``, then ``PATH``, then the cargo target
-directory (``$CARGO_TARGET_DIR`` or ``target/``), and is built with cargo as a last
-resort.
+The ``limp`` binary is found by ``conftest.limp_binary``.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import struct
 import subprocess
 from pathlib import Path
 
 import pytest
+from conftest import limp_binary
 
 mcap_reader = pytest.importorskip("mcap.reader")
 
-REPO = Path(__file__).resolve().parents[2]
 
 SPEC = {
     "name": "pytest_office",
@@ -50,24 +46,6 @@ EXPECTED_TOPICS = {
 }
 
 
-def _limp_binary() -> Path:
-    env = os.environ.get("LIMP_BIN")
-    if env:
-        return Path(env)
-    found = shutil.which("limp")
-    if found:
-        return Path(found)
-    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    for profile in ("debug", "release"):
-        candidate = target / profile / "limp"
-        if candidate.exists():
-            return candidate
-    if shutil.which("cargo") is None:
-        pytest.skip("no limp binary and no cargo to build one")
-    subprocess.run(["cargo", "build", "-q", "-p", "limp-cli"], cwd=REPO, check=True)
-    return target / "debug" / "limp"
-
-
 @pytest.fixture(scope="module")
 def scene_mcap(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("scene")
@@ -75,7 +53,7 @@ def scene_mcap(tmp_path_factory: pytest.TempPathFactory) -> Path:
     spec.write_text(json.dumps(SPEC))
     out = d / "office.mcap"
     subprocess.run(
-        [str(_limp_binary()), "scene", "build", str(spec), "-o", str(out)],
+        [str(limp_binary()), "scene", "build", str(spec), "-o", str(out)],
         check=True,
         capture_output=True,
     )

@@ -42,6 +42,8 @@ pub mod world;
 
 pub use error::{Error, Result};
 pub use plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
-pub use progressive::{Environment, Infeasibility, PlanOutcome, PlannerConfig, plan};
+pub use progressive::{
+    Environment, Infeasibility, PlanOutcome, PlannerConfig, StepMap, plan, plan_with_maps,
+};
 pub use verify::{Violation, verify, verify_plan};
 pub use world::{Carry, GroundedAtom, World};

@@ -20,7 +20,7 @@ use limp_fmt_star::{
     shortcut,
 };
 use limp_ltl::{Atom, Formula};
-use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc};
+use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc, Tpsm};
 use nalgebra::Point2;
 use std::collections::VecDeque;
 
@@ -129,6 +129,24 @@ pub enum PlanOutcome {
     Infeasible(Infeasibility),
 }
 
+/// The TPSM a navigation step of the plan was planned on (seed Alg. 2): what each cell
+/// of the navigation grid does to the automaton on the transition `from -> to`, and the
+/// goal region FMT* was asked to reach.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepMap {
+    /// Index of the navigation step in `plan.steps`.
+    pub step: usize,
+    /// The automaton state the step starts in.
+    pub from: StateId,
+    /// The automaton state the step is to reach.
+    pub to: StateId,
+    /// The cell values on the environment's navigation grid.
+    pub tpsm: Tpsm,
+    /// The goal region: `Progress` cells free for the footprint (and not excluded by
+    /// backtracking), `[x, y]` cell indices.
+    pub goal_cells: Vec<[usize; 2]>,
+}
+
 /// Plans `formula` in `env` with referents resolved by `grounder`.
 ///
 /// # Errors
@@ -141,6 +159,22 @@ pub fn plan(
     grounder: &Grounder<'_>,
     config: &PlannerConfig,
 ) -> Result<PlanOutcome> {
+    plan_with_maps(formula, instruction, scene_name, env, grounder, config).map(|(o, _)| o)
+}
+
+/// [`plan`], also returning the TPSM of every navigation step of the plan (empty when
+/// no plan exists), for viewers such as `limp plan --mcap-out`.
+///
+/// # Errors
+/// As [`plan`].
+pub fn plan_with_maps(
+    formula: &Formula<Atom>,
+    instruction: Option<&str>,
+    scene_name: &str,
+    env: &Environment<'_>,
+    grounder: &Grounder<'_>,
+    config: &PlannerConfig,
+) -> Result<(PlanOutcome, Vec<StepMap>)> {
     config.validate()?;
     let task = TaskAutomaton::new(formula)?;
     let world = World::new(grounder, task.atoms(), config.near_threshold)?;
@@ -152,23 +186,26 @@ pub fn plan(
         distance: distances_to_acceptance(&task),
         navigation_calls: 0,
         failure: None,
+        maps: Vec::new(),
     };
     let mut run = Run::new(&task);
     if !env.grid.is_free(env.start, env.radius) {
-        return Ok(PlanOutcome::Infeasible(Infeasibility {
+        let why = Infeasibility {
             subgoal: "start".to_string(),
             reason: format!(
                 "the start pose ({:.2}, {:.2}) is not collision-free for a robot of radius {:.2} m",
                 env.start.x, env.start.y, env.radius
             ),
-        }));
+        };
+        return Ok((PlanOutcome::Infeasible(why), Vec::new()));
     }
     run.at(&task, &world, env.start);
     if run.violated {
-        return Ok(PlanOutcome::Infeasible(Infeasibility {
+        let why = Infeasibility {
             subgoal: "start".to_string(),
             reason: "the start pose already violates the task".to_string(),
-        }));
+        };
+        return Ok((PlanOutcome::Infeasible(why), Vec::new()));
     }
     let mut steps = Vec::new();
     let found = search.search(&run, env.start, &mut steps, 0);
@@ -177,7 +214,7 @@ pub fn plan(
             subgoal: "the task".to_string(),
             reason: "the task automaton has no accepting path".to_string(),
         });
-        return Ok(PlanOutcome::Infeasible(failure));
+        return Ok((PlanOutcome::Infeasible(failure), Vec::new()));
     };
     let mut plan = Plan {
         instruction: instruction.map(str::to_string),
@@ -197,7 +234,7 @@ pub fn plan(
     let verdict = verify(&plan, &task, &world, env, config.trace_step);
     plan.verified = verdict.is_ok();
     plan.verification_error = verdict.err().map(|e| e.to_string());
-    Ok(PlanOutcome::Planned(plan))
+    Ok((PlanOutcome::Planned(plan), search.maps))
 }
 
 /// The referents of `world` as reported in a plan.
@@ -274,10 +311,11 @@ enum NavFailure {
 
 /// A failed attempt: what failed and why, in words.
 type Failed = (NavFailure, String);
-/// A successful attempt: its steps, the run after them and the end pose.
-type Attempted = (Vec<Step>, Run, Point2<f64>);
-/// A walked path and the run along it.
-type Walked = (Vec<Point2<f64>>, Run);
+/// A successful attempt: its steps, the TPSM of its navigation step (the first step,
+/// when there is one), the run after them and the end pose.
+type Attempted = (Vec<Step>, Option<StepMap>, Run, Point2<f64>);
+/// A walked path, the run along it and the TPSM it was planned on.
+type Walked = (Vec<Point2<f64>>, Run, StepMap);
 
 struct Search<'a, 'm> {
     task: &'a TaskAutomaton<Atom>,
@@ -288,6 +326,8 @@ struct Search<'a, 'm> {
     navigation_calls: usize,
     /// The deepest failure so far: (depth, why).
     failure: Option<(usize, Infeasibility)>,
+    /// The TPSMs of the navigation steps on the current search branch.
+    maps: Vec<StepMap>,
 }
 
 impl Search<'_, '_> {
@@ -321,13 +361,18 @@ impl Search<'_, '_> {
                 let mut excluded: Vec<Point2<f64>> = Vec::new();
                 for _ in 0..self.config.alternatives.max(1) {
                     match self.attempt(run, pose, from, to, mv, &excluded) {
-                        Ok((step_list, next_run, end)) => {
+                        Ok((step_list, map, next_run, end)) => {
                             let mark = steps.len();
+                            let map_mark = self.maps.len();
+                            if let Some(map) = map {
+                                self.maps.push(StepMap { step: mark, ..map });
+                            }
                             steps.extend(step_list);
                             if let Some(done) = self.search(&next_run, end, steps, depth + 1) {
                                 return Some(done);
                             }
                             steps.truncate(mark);
+                            self.maps.truncate(map_mark);
                             excluded.push(end);
                         }
                         Err((failure, reason)) => {
@@ -421,7 +466,7 @@ impl Search<'_, '_> {
             .map_or(f64::INFINITY, |p| (p - pose).norm())
     }
 
-    /// The atoms of the skill event of `mv` (empty for navigation).
+    /// The atoms of the skill event of `mv` at `pose` (empty for navigation).
     fn event_atoms(&self, mv: Move, run: &Run, pose: Point2<f64>) -> Vec<usize> {
         match (mv, run.carry.held) {
             (Move::Pick { instance }, _) => self.world.pick_event(instance),
@@ -450,13 +495,15 @@ impl Search<'_, '_> {
         let mut steps = Vec::new();
         let mut run = run.clone();
         let mut end = pose;
+        let mut step_map = None;
         // A skill whose preconditions already hold here needs no navigation.
         let skill_here = target
             .is_some_and(|t| excluded.is_empty() && self.skill_works_at(&run, pose, mv, t, to));
         if !skill_here {
-            let (path, next) = self.navigate(&run, pose, from, to, mv, excluded)?;
+            let (path, next, map) = self.navigate(&run, pose, from, to, mv, excluded)?;
             end = *path.last().unwrap_or(&pose);
             steps.push(self.navigation_step(&path, &next, from, to, target, &subgoal));
+            step_map = Some(map);
             run = next;
         }
         if let Some(t) = target {
@@ -485,7 +532,7 @@ impl Search<'_, '_> {
                 "the task is violated on the way".to_string(),
             ));
         }
-        Ok((steps, run, end))
+        Ok((steps, step_map, run, end))
     }
 
     /// Whether doing the skill of `mv` on `target` at `pose` takes the automaton to `to`.
@@ -538,16 +585,11 @@ impl Search<'_, '_> {
             }
         }
         let letters = LetterGrid::new(grid, &discs, &always);
+        // The skill event as the cell letters can tell it (the target's atoms only); the
+        // exact event at the end pose is re-read by `walk`.
         let event = match (mv, run.carry.held) {
             (Move::Pick { instance }, _) => self.world.pick_event(instance),
-            (Move::Release { place }, Some(held)) => self
-                .world
-                .atoms()
-                .iter()
-                .enumerate()
-                .filter(|(_, a)| matches!(a, GroundedAtom::Release { objects, places } if objects.contains(&held) && places.contains(&place)))
-                .map(|(k, _)| k)
-                .collect(),
+            (Move::Release { place }, Some(held)) => self.world.release_at(held, place),
             _ => Vec::new(),
         };
         let task = self.task;
@@ -664,8 +706,15 @@ impl Search<'_, '_> {
                     }
                     let points: Vec<Point2<f64>> =
                         path.iter().map(|p| Point2::new(p[0], p[1])).collect();
-                    if let Some(walked) = self.walk(run, &points, from, to, target, mv) {
-                        return Ok(walked);
+                    if let Some((walked, next)) = self.walk(run, &points, from, to, target, mv) {
+                        let map = StepMap {
+                            step: 0,
+                            from,
+                            to,
+                            tpsm,
+                            goal_cells,
+                        };
+                        return Ok((walked, next, map));
                     }
                     break; // exact re-reading disagreed with the cell letters: dilate
                 }

@@ -230,6 +230,18 @@ impl<'m> World<'m> {
             .collect()
     }
 
+    /// The `release[r, s]` atoms whose `r` resolved to `object` and whose `s` resolved to
+    /// `place`.
+    #[must_use]
+    pub fn release_at(&self, object: usize, place: usize) -> Vec<usize> {
+        self.atoms
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| matches!(a, GroundedAtom::Release { objects, places } if objects.contains(&object) && places.contains(&place)))
+            .map(|(k, _)| k)
+            .collect()
+    }
+
     /// The atoms true at the instant the robot at `pose` releases the held `object`:
     /// every `release[r, s]` whose `r` resolved to `object` and one of whose `s`
     /// instances is near `pose`.

@@ -7,6 +7,8 @@
 //! 3. [`urdf`]: a robot's footprint from its URDF collision geometry.
 //! 4. [`scene_mcap`]: the scene MCAP (Foxglove schemas; layout in `docs/scene-mcap.md`),
 //!    written atomically and read defensively.
+//! 5. [`plan_mcap`]: the plan MCAP (`limp plan --mcap-out`): the scene plus each
+//!    navigation step's TPSM and path, for Foxglove.
 //!
 //! ```
 //! use limp_scene_io::{Scene, SceneSpec};
@@ -20,12 +22,14 @@
 //! ```
 
 pub mod error;
+pub mod plan_mcap;
 pub mod scene;
 pub mod scene_mcap;
 pub mod spec;
 pub mod urdf;
 
 pub use error::{Error, FieldError, FieldErrors, Result};
+pub use plan_mcap::{PathLayer, PlanLayers, TpsmLayer, write_plan_mcap};
 pub use scene::{Aabb, Obstacle, Robot, Scene, SceneObject};
 pub use scene_mcap::{
     read_scene_mcap, scene_from_mcap_bytes, scene_to_mcap_bytes, write_scene_mcap,

@@ -86,85 +86,121 @@ pub fn record_limit(file_len: usize) -> usize {
 /// # Errors
 /// [`Error::Mcap`] if the MCAP writer fails (it writes to memory, so only on a bug).
 pub fn scene_to_mcap_bytes(scene: &Scene) -> Result<Vec<u8>> {
-    let mcap_err = |e: mcap::McapError| Error::Mcap {
-        message: e.to_string(),
-    };
-    let options = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .profile("")
-        .library(concat!("limp-scene-io ", env!("CARGO_PKG_VERSION")));
-    let mut w = options.create(Cursor::new(Vec::new())).map_err(mcap_err)?;
-    let frame = scene.frame();
+    SceneWriter::new(scene)?.finish()
+}
 
-    let channel = |w: &mut mcap::Writer<Cursor<Vec<u8>>>, topic: &str, schema: foxglove::Schema| {
-        let id = w.add_schema(&schema.name, &schema.encoding, &schema.data)?;
-        w.add_channel(id, topic, "protobuf", &BTreeMap::new())
-    };
-    let log = |w: &mut mcap::Writer<Cursor<Vec<u8>>>, ch: u16, data: &[u8]| {
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: ch,
-                sequence: 0,
-                log_time: 0,
-                publish_time: 0,
-            },
-            data,
-        )
-    };
-    fn enc<T: Encode>(m: &T) -> Vec<u8> {
-        let mut buf = Vec::new();
-        // Encoding into a Vec cannot run out of space.
-        let _ = m.encode(&mut buf);
-        buf
+/// An in-memory MCAP writer that has written a scene's topics; more channels (the plan
+/// layers of [`crate::plan_mcap`]) may follow before [`SceneWriter::finish`].
+pub(crate) struct SceneWriter<'s> {
+    w: mcap::Writer<Cursor<Vec<u8>>>,
+    scene: &'s Scene,
+}
+
+fn mcap_err(e: mcap::McapError) -> Error {
+    Error::Mcap {
+        message: e.to_string(),
     }
-    fn schema<T: Encode>() -> foxglove::Schema {
-        T::get_schema().unwrap_or(foxglove::Schema {
+}
+
+impl<'s> SceneWriter<'s> {
+    /// Starts the file and writes every scene topic (log time 0).
+    pub(crate) fn new(scene: &'s Scene) -> Result<Self> {
+        let options = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(concat!("limp-scene-io ", env!("CARGO_PKG_VERSION")));
+        let w = options.create(Cursor::new(Vec::new())).map_err(mcap_err)?;
+        let mut out = Self { w, scene };
+        let frame = scene.frame();
+        let ch = out.channel::<PointCloud>(TOPIC_POINTS)?;
+        out.log(ch, 0, &point_cloud(scene))?;
+        let ch = out.channel::<SceneUpdate>(TOPIC_OBJECTS)?;
+        out.log(ch, 0, &objects_update(scene))?;
+        let ch = out.channel::<SceneUpdate>(TOPIC_OBSTACLES)?;
+        out.log(ch, 0, &obstacles_update(scene))?;
+        let ch = out.channel::<Grid>(TOPIC_NAV)?;
+        out.log(ch, 0, &nav_grid(scene))?;
+        let start = scene.robot_start();
+        let ch = out.channel::<PoseInFrame>(TOPIC_ROBOT_START)?;
+        out.log(
+            ch,
+            0,
+            &PoseInFrame {
+                timestamp: Some(fx::Timestamp::new(0, 0)),
+                frame_id: frame.to_owned(),
+                pose: Some(pose(&start.translation.vector.into(), &start.rotation)),
+            },
+        )?;
+        let ch = out.channel::<FrameTransform>(TOPIC_TF)?;
+        out.log(
+            ch,
+            0,
+            &FrameTransform {
+                timestamp: Some(fx::Timestamp::new(0, 0)),
+                parent_frame_id: frame.to_owned(),
+                child_frame_id: ROBOT_FRAME.to_owned(),
+                translation: Some(vec3(&start.translation.vector)),
+                rotation: Some(quat(&start.rotation)),
+            },
+        )?;
+        Ok(out)
+    }
+
+    /// Adds a protobuf channel on `topic` with `T`'s Foxglove schema.
+    pub(crate) fn channel<T: Encode>(&mut self, topic: &str) -> Result<u16> {
+        let schema = T::get_schema().unwrap_or(foxglove::Schema {
             name: String::new(),
             encoding: String::new(),
             data: std::borrow::Cow::Borrowed(&[]),
-        })
+        });
+        let id = self
+            .w
+            .add_schema(&schema.name, &schema.encoding, &schema.data)
+            .map_err(mcap_err)?;
+        self.w
+            .add_channel(id, topic, "protobuf", &BTreeMap::new())
+            .map_err(mcap_err)
     }
 
-    let ch = channel(&mut w, TOPIC_POINTS, schema::<PointCloud>()).map_err(mcap_err)?;
-    log(&mut w, ch, &enc(&point_cloud(scene))).map_err(mcap_err)?;
-    let ch = channel(&mut w, TOPIC_OBJECTS, schema::<SceneUpdate>()).map_err(mcap_err)?;
-    log(&mut w, ch, &enc(&objects_update(scene))).map_err(mcap_err)?;
-    let ch = channel(&mut w, TOPIC_OBSTACLES, schema::<SceneUpdate>()).map_err(mcap_err)?;
-    log(&mut w, ch, &enc(&obstacles_update(scene))).map_err(mcap_err)?;
-    let ch = channel(&mut w, TOPIC_NAV, schema::<Grid>()).map_err(mcap_err)?;
-    log(&mut w, ch, &enc(&nav_grid(scene))).map_err(mcap_err)?;
-    let start = scene.robot_start();
-    let ch = channel(&mut w, TOPIC_ROBOT_START, schema::<PoseInFrame>()).map_err(mcap_err)?;
-    log(
-        &mut w,
-        ch,
-        &enc(&PoseInFrame {
-            timestamp: Some(fx::Timestamp::new(0, 0)),
-            frame_id: frame.to_owned(),
-            pose: Some(pose(&start.translation.vector.into(), &start.rotation)),
-        }),
-    )
-    .map_err(mcap_err)?;
-    let ch = channel(&mut w, TOPIC_TF, schema::<FrameTransform>()).map_err(mcap_err)?;
-    log(
-        &mut w,
-        ch,
-        &enc(&FrameTransform {
-            timestamp: Some(fx::Timestamp::new(0, 0)),
-            parent_frame_id: frame.to_owned(),
-            child_frame_id: ROBOT_FRAME.to_owned(),
-            translation: Some(vec3(&start.translation.vector)),
-            rotation: Some(quat(&start.rotation)),
-        }),
-    )
-    .map_err(mcap_err)?;
-    w.write_metadata(&mcap::records::Metadata {
-        name: METADATA_NAME.to_owned(),
-        metadata: header_metadata(scene),
-    })
-    .map_err(mcap_err)?;
-    w.finish().map_err(mcap_err)?;
-    Ok(w.into_inner().into_inner())
+    /// Writes `message` on channel `ch` at `log_time` nanoseconds.
+    pub(crate) fn log<T: Encode>(&mut self, ch: u16, log_time: u64, message: &T) -> Result<()> {
+        let mut buf = Vec::new();
+        // Encoding into a Vec cannot run out of space.
+        let _ = message.encode(&mut buf);
+        self.w
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: 0,
+                    log_time,
+                    publish_time: log_time,
+                },
+                &buf,
+            )
+            .map_err(mcap_err)
+    }
+
+    /// Writes a metadata record.
+    pub(crate) fn metadata(
+        &mut self,
+        name: &str,
+        entries: impl IntoIterator<Item = (String, String)>,
+    ) -> Result<()> {
+        self.w
+            .write_metadata(&mcap::records::Metadata {
+                name: name.to_owned(),
+                metadata: entries.into_iter().collect(),
+            })
+            .map_err(mcap_err)
+    }
+
+    /// Writes the scene header metadata and the summary; returns the file's bytes.
+    pub(crate) fn finish(mut self) -> Result<Vec<u8>> {
+        let header = header_metadata(self.scene);
+        self.metadata(METADATA_NAME, header)?;
+        self.w.finish().map_err(mcap_err)?;
+        Ok(self.w.into_inner().into_inner())
+    }
 }
 
 /// Write the scene MCAP to `path` atomically (a temporary file in the same directory,
@@ -178,7 +214,8 @@ pub fn write_scene_mcap(scene: &Scene, path: &Path) -> Result<()> {
     write_atomic(path, &bytes)
 }
 
-/// Write `bytes` to `path` atomically.
+/// Write `bytes` to `path` atomically. The file keeps the permissions of the file it
+/// replaces; a new file is readable by all (`0644` on Unix), like one a shell writes.
 ///
 /// # Errors
 /// [`Error::Io`].
@@ -187,7 +224,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+    let mut builder = tempfile::Builder::new();
+    if let Ok(existing) = std::fs::metadata(path) {
+        builder.permissions(existing.permissions());
+    } else {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+    }
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
     tmp.write_all(bytes).map_err(|e| Error::io(tmp.path(), e))?;
     tmp.as_file()
         .sync_all()
@@ -196,7 +243,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
-fn vec3(v: &Vector3<f64>) -> fx::Vector3 {
+pub(crate) fn vec3(v: &Vector3<f64>) -> fx::Vector3 {
     fx::Vector3 {
         x: v.x,
         y: v.y,
@@ -204,7 +251,7 @@ fn vec3(v: &Vector3<f64>) -> fx::Vector3 {
     }
 }
 
-fn quat(q: &UnitQuaternion<f64>) -> fx::Quaternion {
+pub(crate) fn quat(q: &UnitQuaternion<f64>) -> fx::Quaternion {
     fx::Quaternion {
         x: q.i,
         y: q.j,
@@ -213,7 +260,7 @@ fn quat(q: &UnitQuaternion<f64>) -> fx::Quaternion {
     }
 }
 
-fn pose(p: &Point3<f64>, q: &UnitQuaternion<f64>) -> fx::Pose {
+pub(crate) fn pose(p: &Point3<f64>, q: &UnitQuaternion<f64>) -> fx::Pose {
     fx::Pose {
         position: Some(vec3(&p.coords)),
         orientation: Some(quat(q)),
@@ -224,7 +271,7 @@ fn identity_pose() -> fx::Pose {
     pose(&Point3::origin(), &UnitQuaternion::identity())
 }
 
-fn kv(key: &str, value: impl Into<String>) -> KeyValuePair {
+pub(crate) fn kv(key: &str, value: impl Into<String>) -> KeyValuePair {
     KeyValuePair {
         key: key.to_owned(),
         value: value.into(),
@@ -260,7 +307,7 @@ fn point_cloud(scene: &Scene) -> PointCloud {
     }
 }
 
-fn color(r: f64, g: f64, b: f64, a: f64) -> Option<fx::Color> {
+pub(crate) fn color(r: f64, g: f64, b: f64, a: f64) -> Option<fx::Color> {
     Some(fx::Color { r, g, b, a })
 }
 

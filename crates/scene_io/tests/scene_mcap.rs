@@ -503,3 +503,117 @@ fn hostile_chunk_size_is_rejected() {
     let err = scene_from_mcap_bytes(&patched).unwrap_err();
     assert!(matches!(err, Error::Mcap { .. }), "{err}");
 }
+
+#[cfg(unix)]
+#[test]
+fn atomic_writes_are_readable_by_all_and_keep_replaced_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.mcap");
+    write_scene_mcap(&scene(), &path).unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&path), 0o644);
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+    write_scene_mcap(&scene(), &path).unwrap();
+    assert_eq!(mode(&path), 0o600);
+}
+
+/// Decodes every message of `topic` with its log time.
+fn messages<T: foxglove::Decode + Default>(bytes: &[u8], topic: &str) -> Vec<(u64, T)> {
+    let mut out = Vec::new();
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == topic {
+            out.push((m.log_time, T::decode(&m.data[..]).unwrap()));
+        }
+    }
+    out
+}
+
+#[test]
+fn plan_mcap_holds_the_scene_and_each_tpsm_and_path() {
+    use limp_scene_io::plan_mcap::{TOPIC_PATH, TOPIC_SUBGOAL, TOPIC_TPSM, plan_to_mcap_bytes};
+    use limp_scene_io::{PathLayer, PlanLayers, TpsmLayer};
+    let s = scene();
+    let [nx, ny] = s.nav_grid().dims();
+    let n = nx * ny;
+    // Step 0: progress on the left half, forbidden in the first row; goal = cell 5.
+    let values: Vec<i8> = (0..n)
+        .map(|i| match (i % nx < nx / 2, i < nx) {
+            (_, true) => -1,
+            (true, false) => 1,
+            (false, false) => 0,
+        })
+        .collect();
+    let mut goal = vec![false; n];
+    goal[nx + 5] = true;
+    let layers = PlanLayers {
+        tpsms: vec![TpsmLayer {
+            step: 2,
+            subgoal: "I should be near the [sofa]".into(),
+            values: values.clone(),
+            goal: goal.clone(),
+        }],
+        paths: vec![PathLayer {
+            step: 2,
+            label: "go near sofa_1 (2.00 m)".into(),
+            points: vec![[1.0, 1.0, 0.0], [3.0, 1.0, 0.0]],
+        }],
+        plan_json: Some("{\"verified\": true}".into()),
+    };
+    let bytes = plan_to_mcap_bytes(&s, &layers).unwrap();
+    // Still a scene MCAP.
+    assert_eq!(scene_from_mcap_bytes(&bytes).unwrap(), s);
+    let grids = messages::<fx::Grid>(&bytes, TOPIC_TPSM);
+    assert_eq!(grids.len(), 1);
+    let (time, grid) = &grids[0];
+    assert_eq!(*time, 3_000_000_000);
+    assert_eq!(grid.column_count as usize, nx);
+    assert_eq!(grid.cell_stride, 6);
+    assert_eq!(grid.data.len(), n * 6);
+    for i in 0..n {
+        let cell = &grid.data[i * 6..i * 6 + 6];
+        assert_eq!(cell[0] as i8, values[i], "cell {i}");
+        assert_eq!(cell[1] == 1, goal[i], "cell {i}");
+        let red = cell[2] > 150 && cell[3] < 100;
+        assert_eq!(red, values[i] == -1, "cell {i} is red iff forbidden");
+    }
+    let logs = messages::<fx::Log>(&bytes, TOPIC_SUBGOAL);
+    assert_eq!(logs.len(), 1);
+    assert_eq!(logs[0].1.message, "step 3: I should be near the [sofa]");
+    let paths = messages::<fx::SceneUpdate>(&bytes, TOPIC_PATH);
+    assert_eq!(paths.len(), 1);
+    let entity = &paths[0].1.entities[0];
+    assert_eq!(entity.id, "step_3");
+    let xs: Vec<f64> = entity.lines[0].points.iter().map(|p| p.x).collect();
+    assert_eq!(xs, vec![1.0, 3.0]);
+    assert!(entity.texts[0].text.starts_with("3. go near sofa_1"));
+    let reader = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let index = reader
+        .metadata_indexes
+        .iter()
+        .find(|m| m.name == "limp.plan")
+        .unwrap();
+    let meta = mcap::read::metadata(&bytes, index).unwrap();
+    assert_eq!(meta.metadata["json"], "{\"verified\": true}");
+}
+
+#[test]
+fn plan_mcap_rejects_a_tpsm_of_the_wrong_size() {
+    use limp_scene_io::plan_mcap::plan_to_mcap_bytes;
+    use limp_scene_io::{PlanLayers, TpsmLayer};
+    let layers = PlanLayers {
+        tpsms: vec![TpsmLayer {
+            step: 0,
+            subgoal: String::new(),
+            values: vec![0; 7],
+            goal: vec![false; 7],
+        }],
+        ..PlanLayers::default()
+    };
+    let err = plan_to_mcap_bytes(&scene(), &layers).unwrap_err();
+    assert!(
+        matches!(&err, Error::Message { topic, message } if topic == "/plan/tpsm" && message.contains("7 values")),
+        "{err}"
+    );
+}

@@ -1,7 +1,8 @@
 //! `limp plan` (DESIGN §7), the main job: instruction -> CRD-LTL (offline translator by
 //! default, the LLM, or a given `--ltl`) -> task automaton -> grounded referents -> TPSMs
 //! and FMT* paths -> a verified plan, written as plan JSON (`--output`), a top-down SVG
-//! (`--svg`) and summarised on stdout. Exit 1 when no plan exists (the reason names the
+//! (`--svg`), a plan MCAP with every TPSM for Foxglove (`--mcap-out`) and summarised on
+//! stdout. Exit 1 when no plan exists (the reason names the
 //! failing subgoal), 2 on bad input.
 
 use std::io::Write;
@@ -10,8 +11,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use limp_crd::{ComparatorConfig, Grounder};
 use limp_ltl::{Atom, Formula};
-use limp_planner::{Environment, Plan, PlanOutcome, PlannerConfig, StepSkill};
-use limp_scene_io::Scene;
+use limp_planner::{Environment, Plan, PlanOutcome, PlannerConfig, Step, StepMap, StepSkill};
+use limp_scene_io::{PathLayer, PlanLayers, Scene, TpsmLayer};
+use limp_tpsm::CellValue;
 use limp_translate::{OfflineTranslator, Translator};
 use nalgebra::Point2;
 
@@ -54,6 +56,10 @@ pub struct Args {
     /// Write a top-down SVG of the plan here (atomically).
     #[arg(long)]
     svg: Option<PathBuf>,
+    /// Write a plan MCAP here (atomically): the scene, each navigation step's TPSM and
+    /// the path, for Foxglove (`docs/scene-mcap.md`).
+    #[arg(long)]
+    mcap_out: Option<PathBuf>,
     /// θ: `near[x]` holds within this many metres of x, in the plane.
     #[arg(long, default_value_t = 1.0)]
     near: f64,
@@ -99,7 +105,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     let frame = args.frame.in_scene(&scene);
     let grounder = Grounder::new(&map, frame).with_config(comparators);
     let env = environment(&scene);
-    let outcome = limp_planner::plan(
+    let (outcome, maps) = limp_planner::plan_with_maps(
         &formula,
         args.instruction.as_deref(),
         scene.name(),
@@ -115,9 +121,14 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             return Ok(Status::NoAnswer);
         }
     };
+    let json = plan.to_json().context("cannot serialise the plan")?;
     if let Some(path) = &args.output {
-        let json = plan.to_json().context("cannot serialise the plan")?;
         write_atomic(path, format!("{json}\n").as_bytes())?;
+    }
+    if let Some(path) = &args.mcap_out {
+        let layers = plan_layers(&scene, &plan, &maps, json);
+        limp_scene_io::write_plan_mcap(&scene, &layers, path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if let Some(path) = &args.svg {
         write_atomic(path, crate::svg::plan_svg(&scene, &plan).as_bytes())?;
@@ -204,14 +215,7 @@ fn write_summary(out: &mut impl Write, plan: &Plan) -> std::io::Result<()> {
     }
     writeln!(out, "steps:")?;
     for (k, step) in plan.steps.iter().enumerate() {
-        let target = step.target_id.as_deref().unwrap_or("-");
-        let what = match step.skill {
-            StepSkill::Near => format!("go near {target} ({:.2} m)", step.length_m.unwrap_or(0.0)),
-            StepSkill::Move => format!("move ({:.2} m)", step.length_m.unwrap_or(0.0)),
-            StepSkill::Pick => format!("pick {target}"),
-            StepSkill::Release => format!("release at {target}"),
-        };
-        writeln!(out, "  {}. {what}", k + 1)?;
+        writeln!(out, "  {}. {}", k + 1, step_label(step))?;
         if let Some(subgoal) = &step.subgoal {
             writeln!(out, "     subgoal: {subgoal}")?;
         }
@@ -222,6 +226,65 @@ fn write_summary(out: &mut impl Write, plan: &Plan) -> std::io::Result<()> {
         "verified: {}",
         if plan.verified { "yes" } else { "NO" }
     )
+}
+
+/// A step in a few words: `go near sofa_1 (4.20 m)`, `pick mug_1`.
+fn step_label(step: &Step) -> String {
+    let target = step.target_id.as_deref().unwrap_or("-");
+    match step.skill {
+        StepSkill::Near => format!("go near {target} ({:.2} m)", step.length_m.unwrap_or(0.0)),
+        StepSkill::Move => format!("move ({:.2} m)", step.length_m.unwrap_or(0.0)),
+        StepSkill::Pick => format!("pick {target}"),
+        StepSkill::Release => format!("release at {target}"),
+    }
+}
+
+/// The plan's layers for the plan MCAP: each navigation step's TPSM and path.
+fn plan_layers(scene: &Scene, plan: &Plan, maps: &[StepMap], json: String) -> PlanLayers {
+    let grid = scene.nav_grid();
+    let tpsms = maps
+        .iter()
+        .map(|m| {
+            let mut goal = vec![false; m.tpsm.values().len()];
+            for &cell in &m.goal_cells {
+                if let Some(g) = goal.get_mut(grid.index(cell)) {
+                    *g = true;
+                }
+            }
+            TpsmLayer {
+                step: m.step,
+                subgoal: plan
+                    .steps
+                    .get(m.step)
+                    .and_then(|s| s.subgoal.clone())
+                    .unwrap_or_default(),
+                values: m
+                    .tpsm
+                    .values()
+                    .iter()
+                    .map(|v| CellValue::as_i8(*v))
+                    .collect(),
+                goal,
+            }
+        })
+        .collect();
+    let paths = plan
+        .steps
+        .iter()
+        .enumerate()
+        .filter_map(|(k, step)| {
+            step.path.as_ref().map(|points| PathLayer {
+                step: k,
+                label: step_label(step),
+                points: points.clone(),
+            })
+        })
+        .collect();
+    PlanLayers {
+        tpsms,
+        paths,
+        plan_json: Some(json),
+    }
 }
 
 /// Writes `bytes` to `path` atomically (a temporary file in the same folder, renamed).
