@@ -6,6 +6,8 @@
 //! `cargo run --release -p limp-automaton --example bench_families -- ../shared/bench/ltl [family...]`
 //!
 //! Times are the minimum over repeated runs (at least 3, and until 0.2 s is spent).
+//! Options (before the directory): `--only task` or `--only tgba` builds one kind,
+//! `--once` builds each automaton once (for profiling).
 #![allow(
     clippy::print_stdout,
     clippy::print_stderr,
@@ -17,7 +19,10 @@
 use limp_automaton::{TaskAutomaton, Tgba};
 use std::time::{Duration, Instant};
 
+static ONCE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 fn time<T>(mut f: impl FnMut() -> T) -> (T, Duration) {
+    let once = ONCE.load(std::sync::atomic::Ordering::Relaxed);
     let mut best = Duration::MAX;
     let mut spent = Duration::ZERO;
     let mut runs = 0;
@@ -30,7 +35,7 @@ fn time<T>(mut f: impl FnMut() -> T) -> (T, Duration) {
         spent += dt;
         runs += 1;
         out = Some(r);
-        if dt > Duration::from_secs(2) {
+        if once || dt > Duration::from_secs(2) {
             break;
         }
     }
@@ -42,11 +47,22 @@ fn ms(d: Duration) -> String {
 }
 
 fn main() {
-    let mut args = std::env::args().skip(1);
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut kind = String::new();
+    if let Some(i) = args.iter().position(|a| a == "--only") {
+        kind = args.get(i + 1).cloned().unwrap_or_default();
+        args.drain(i..(i + 2).min(args.len()));
+    }
+    if let Some(i) = args.iter().position(|a| a == "--once") {
+        args.remove(i);
+        ONCE.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    let mut args = args.into_iter();
     let dir = args
         .next()
         .unwrap_or_else(|| "../shared/bench/ltl".to_string());
     let only: Vec<String> = args.collect();
+    let (do_task, do_tgba) = (kind != "tgba", kind != "task");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -72,8 +88,8 @@ fn main() {
                     continue;
                 }
             };
-            let task = match TaskAutomaton::new(&f) {
-                Ok(_) => {
+            let task = match do_task.then(|| TaskAutomaton::new(&f)) {
+                Some(Ok(_)) => {
                     let (t, d) = time(|| TaskAutomaton::new(&f).unwrap());
                     (
                         t.state_count().to_string(),
@@ -81,19 +97,30 @@ fn main() {
                         ms(d),
                     )
                 }
-                Err(_) => ("-".to_string(), "-".to_string(), "-".to_string()),
+                _ => ("-".to_string(), "-".to_string(), "-".to_string()),
             };
-            let (g, d) = time(|| Tgba::new(&f));
+            let tgba = if do_tgba {
+                let (g, d) = time(|| Tgba::new(&f));
+                (
+                    g.state_count().to_string(),
+                    g.edge_count().to_string(),
+                    g.acceptance_sets().to_string(),
+                    ms(d),
+                )
+            } else {
+                let dash = || "-".to_string();
+                (dash(), dash(), dash(), dash())
+            };
             println!(
                 "| {family} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 i + 1,
                 task.0,
                 task.1,
                 task.2,
-                g.state_count(),
-                g.edge_count(),
-                g.acceptance_sets(),
-                ms(d)
+                tgba.0,
+                tgba.1,
+                tgba.2,
+                tgba.3
             );
         }
     }

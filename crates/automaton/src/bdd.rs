@@ -205,6 +205,19 @@ impl Bdd {
         r
     }
 
+    /// The conjunction of literals already sorted by variable (no duplicates).
+    pub(crate) fn sorted_cube(&mut self, lits: &[Lit]) -> Ref {
+        let mut r = TRUE;
+        for &(v, pos) in lits.iter().rev() {
+            r = if pos {
+                self.mk(v, FALSE, r)
+            } else {
+                self.mk(v, r, FALSE)
+            };
+        }
+        r
+    }
+
     fn cofactors(&self, f: Ref, var: u32) -> (Ref, Ref) {
         let n = self.nodes[f as usize];
         if n.var == var { (n.lo, n.hi) } else { (f, f) }
@@ -393,7 +406,10 @@ impl Bdd {
     }
 
     /// The literals of `f` if it is a single cube (every node has a false child).
-    fn as_cube(&self, mut f: Ref) -> Option<Vec<Lit>> {
+    pub(crate) fn as_cube(&self, mut f: Ref) -> Option<Vec<Lit>> {
+        if f == FALSE {
+            return None;
+        }
         let mut lits = Vec::new();
         while f != TRUE {
             let n = self.nodes[f as usize];

@@ -372,6 +372,42 @@ impl Expander {
         r
     }
 
+    /// The letters (variables below `boundary`) on which `t` leads to the node `target`
+    /// at or below the boundary: the guard of `target` in [`Expander::split`], for one
+    /// target only.
+    pub(crate) fn reach(&mut self, t: Ref, boundary: u32, target: Ref) -> Ref {
+        let mut memo = FxHashMap::default();
+        self.reach_rec(t, boundary, target, &mut memo)
+    }
+
+    fn reach_rec(
+        &mut self,
+        t: Ref,
+        boundary: u32,
+        target: Ref,
+        memo: &mut FxHashMap<Ref, Ref>,
+    ) -> Ref {
+        match self.bdd.var(t) {
+            Some(v) if v < boundary => {
+                if let Some(&r) = memo.get(&t) {
+                    return r;
+                }
+                let lo = self.reach_rec(self.bdd.lo(t), boundary, target, memo);
+                let hi = self.reach_rec(self.bdd.hi(t), boundary, target, memo);
+                let r = self.bdd.node_with(v, lo, hi);
+                memo.insert(t, r);
+                r
+            }
+            _ => {
+                if t == target {
+                    TRUE
+                } else {
+                    FALSE
+                }
+            }
+        }
+    }
+
     /// Drops the split memo (it can grow large on wide automata).
     pub(crate) fn clear_split_memo(&mut self) {
         self.split_memo.clear();

@@ -6,8 +6,10 @@
 //! produced from canonical BDDs, so equal sets of letters always print the same way;
 //! an automaton never has one edge per minterm.
 
-use crate::bdd::{Bdd, Ref};
+use crate::bdd::{Bdd, Lit, Ref};
+use std::cmp::Ordering;
 use std::fmt;
+use std::sync::{Arc, OnceLock};
 
 /// One valuation of the atoms: the set of atom indices that are true.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -97,74 +99,214 @@ impl Cube {
 
 /// A set of letters as an irredundant sum-of-products. No cube means `false`; a single
 /// empty cube means `true`.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+///
+/// Guards are compact: the cubes of all guards of one automaton live in one shared,
+/// immutable buffer (each literal one `u32`), so building an automaton with hundreds of
+/// thousands of edges allocates once for all its guards. [`Guard::cubes`] materialises
+/// the [`Cube`] list on first use.
 pub struct Guard {
-    cubes: Vec<Cube>,
+    /// Encoded cubes: per cube its literal count, then its literals `atom << 1 | positive`.
+    data: Arc<[u32]>,
+    start: u32,
+    end: u32,
+    cubes: OnceLock<Vec<Cube>>,
+}
+
+impl Clone for Guard {
+    fn clone(&self) -> Self {
+        Self {
+            data: Arc::clone(&self.data),
+            start: self.start,
+            end: self.end,
+            cubes: OnceLock::new(),
+        }
+    }
+}
+
+impl PartialEq for Guard {
+    fn eq(&self, other: &Self) -> bool {
+        self.encoded() == other.encoded()
+    }
+}
+
+impl Eq for Guard {}
+
+impl std::hash::Hash for Guard {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.encoded().hash(state);
+    }
+}
+
+impl fmt::Debug for Guard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Guard({self})")
+    }
+}
+
+/// Collects the encoded cubes of many guards into one buffer (see [`Guard`]).
+#[derive(Debug, Default)]
+pub(crate) struct GuardArena {
+    data: Vec<u32>,
+}
+
+/// A guard stored in a [`GuardArena`]: the range of its encoding.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GuardRange(u32, u32);
+
+impl GuardArena {
+    fn begin(&self) -> u32 {
+        u32::try_from(self.data.len()).expect("invariant: fewer than 2^32 guard words")
+    }
+
+    fn push_cube(&mut self, lits: impl ExactSizeIterator<Item = Lit>) {
+        self.data
+            .push(u32::try_from(lits.len()).expect("invariant: short cube"));
+        for (v, pos) in lits {
+            self.data.push(v << 1 | u32::from(pos));
+        }
+    }
+
+    /// A one-cube guard (literals sorted by variable).
+    pub(crate) fn cube(&mut self, lits: &[Lit]) -> GuardRange {
+        let start = self.begin();
+        self.push_cube(lits.iter().copied());
+        GuardRange(start, self.begin())
+    }
+
+    /// The guard of a BDD, as its irredundant sum-of-products (cubes shortest first).
+    pub(crate) fn bdd(&mut self, bdd: &mut Bdd, f: Ref) -> GuardRange {
+        let start = self.begin();
+        let mut cubes = bdd.isop(f);
+        cubes.sort_by(|a, b| a.len().cmp(&b.len()).then_with(|| a.cmp(b)));
+        for c in cubes {
+            self.push_cube(c.into_iter());
+        }
+        GuardRange(start, self.begin())
+    }
+
+    /// Freezes the buffer; `guard` then turns ranges into guards.
+    pub(crate) fn freeze(self) -> FrozenGuards {
+        FrozenGuards {
+            data: Arc::from(self.data),
+        }
+    }
+}
+
+/// A frozen [`GuardArena`].
+#[derive(Debug)]
+pub(crate) struct FrozenGuards {
+    data: Arc<[u32]>,
+}
+
+impl FrozenGuards {
+    pub(crate) fn guard(&self, r: GuardRange) -> Guard {
+        Guard {
+            data: Arc::clone(&self.data),
+            start: r.0,
+            end: r.1,
+            cubes: OnceLock::new(),
+        }
+    }
+}
+
+/// The literals of one encoded cube.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CubeLits<'a>(&'a [u32]);
+
+impl CubeLits<'_> {
+    /// `(atom, polarity)` in atom order.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (usize, bool)> + '_ {
+        self.0.iter().map(|&w| ((w >> 1) as usize, w & 1 == 1))
+    }
+
+    /// Number of positive literals.
+    pub(crate) fn positives(&self) -> usize {
+        self.0.iter().filter(|&&w| w & 1 == 1).count()
+    }
+
+    /// Whether `letter` satisfies every literal.
+    pub(crate) fn holds(&self, letter: &Letter) -> bool {
+        self.iter().all(|(i, pos)| letter.contains(i) == pos)
+    }
 }
 
 impl Guard {
+    fn from_words(words: Vec<u32>) -> Self {
+        let end = u32::try_from(words.len()).expect("invariant: short guard");
+        Self {
+            data: Arc::from(words),
+            start: 0,
+            end,
+            cubes: OnceLock::new(),
+        }
+    }
+
     /// The guard `false` (no letter).
     pub fn never() -> Self {
-        Self { cubes: Vec::new() }
+        Self::from_words(Vec::new())
     }
 
     /// The guard `true` (every letter).
     pub fn always() -> Self {
-        Self {
-            cubes: vec![Cube {
-                positive: Vec::new(),
-                negative: Vec::new(),
-            }],
-        }
+        Self::from_words(vec![0])
     }
 
     pub(crate) fn from_bdd(bdd: &mut Bdd, f: Ref) -> Self {
-        let mut cubes: Vec<Cube> = bdd
-            .isop(f)
-            .into_iter()
-            .map(|lits| {
-                let mut c = Cube {
-                    positive: Vec::new(),
-                    negative: Vec::new(),
-                };
-                for (v, pos) in lits {
-                    if pos {
-                        c.positive.push(v as usize);
-                    } else {
-                        c.negative.push(v as usize);
-                    }
-                }
-                c
-            })
-            .collect();
-        cubes.sort_by(|a, b| {
-            (a.positive.len() + a.negative.len())
-                .cmp(&(b.positive.len() + b.negative.len()))
-                .then_with(|| a.literals().cmp(&b.literals()))
-        });
-        Self { cubes }
+        let mut a = GuardArena::default();
+        let r = a.bdd(bdd, f);
+        a.freeze().guard(r)
+    }
+
+    fn encoded(&self) -> &[u32] {
+        &self.data[self.start as usize..self.end as usize]
+    }
+
+    /// The cubes without materialising them.
+    pub(crate) fn cube_lits(&self) -> impl Iterator<Item = CubeLits<'_>> + '_ {
+        let mut rest = self.encoded();
+        std::iter::from_fn(move || {
+            let (&len, tail) = rest.split_first()?;
+            let (lits, tail) = tail.split_at(len as usize);
+            rest = tail;
+            Some(CubeLits(lits))
+        })
     }
 
     /// The cubes of the sum-of-products.
     pub fn cubes(&self) -> &[Cube] {
-        &self.cubes
+        self.cubes.get_or_init(|| {
+            self.cube_lits()
+                .map(|c| {
+                    let mut cube = Cube {
+                        positive: Vec::new(),
+                        negative: Vec::new(),
+                    };
+                    for (i, pos) in c.iter() {
+                        if pos {
+                            cube.positive.push(i);
+                        } else {
+                            cube.negative.push(i);
+                        }
+                    }
+                    cube
+                })
+                .collect()
+        })
     }
 
     /// Whether the guard is `true`.
     pub fn is_true(&self) -> bool {
-        self.cubes.len() == 1
-            && self.cubes[0].positive.is_empty()
-            && self.cubes[0].negative.is_empty()
+        self.encoded() == [0]
     }
 
     /// Whether the guard is `false`.
     pub fn is_false(&self) -> bool {
-        self.cubes.is_empty()
+        self.start == self.end
     }
 
     /// Whether `letter` is in the set.
     pub fn holds(&self, letter: &Letter) -> bool {
-        self.cubes.iter().any(|c| c.holds(letter))
+        self.cube_lits().any(|c| c.holds(letter))
     }
 
     /// Prints the guard with atom `i` rendered by `name(i)`, Spot style:
@@ -187,12 +329,10 @@ impl Guard {
         }
         // `&` binds tighter than `|` (Spot's precedence): no parentheses are needed.
         let parts: Vec<String> = self
-            .cubes
-            .iter()
+            .cube_lits()
             .map(|c| {
                 let lits: Vec<String> = c
-                    .literals()
-                    .into_iter()
+                    .iter()
                     .map(|(i, pos)| {
                         if pos {
                             name(i)
@@ -205,6 +345,81 @@ impl Guard {
             })
             .collect();
         parts.join(or)
+    }
+}
+
+/// A guard under construction, canonical like a BDD but cheap for the common case of a
+/// single cube: either a cube (a range of a literal arena, literals in variable order)
+/// or a BDD that is not a cube. Equal letter sets have equal representations, so two
+/// `Gd`s denote the same guard iff [`gd_cmp`] says `Equal`. Never `false`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Gd {
+    /// Literals `arena[start..start + len]`.
+    Cube(u32, u32),
+    /// A BDD with at least two cubes in every cover.
+    Bdd(Ref),
+}
+
+/// The arena of cube literals that [`Gd::Cube`] points into.
+#[derive(Debug, Default)]
+pub(crate) struct Lits(pub(crate) Vec<Lit>);
+
+impl Lits {
+    /// Stores a cube (literals sorted by variable).
+    pub(crate) fn push(&mut self, cube: &[Lit]) -> Gd {
+        let start = u32::try_from(self.0.len()).expect("invariant: fewer than 2^32 literals");
+        self.0.extend_from_slice(cube);
+        Gd::Cube(
+            start,
+            u32::try_from(cube.len()).expect("invariant: short cube"),
+        )
+    }
+
+    /// The literals of a cube guard.
+    pub(crate) fn get(&self, start: u32, len: u32) -> &[Lit] {
+        &self.0[start as usize..(start + len) as usize]
+    }
+
+    /// The canonical guard of a non-false BDD.
+    pub(crate) fn of_bdd(&mut self, bdd: &Bdd, f: Ref) -> Gd {
+        match bdd.as_cube(f) {
+            Some(cube) => self.push(&cube),
+            None => Gd::Bdd(f),
+        }
+    }
+
+    /// The BDD of a guard.
+    pub(crate) fn to_bdd(&self, bdd: &mut Bdd, g: Gd) -> Ref {
+        match g {
+            Gd::Cube(s, l) => bdd.sorted_cube(self.get(s, l)),
+            Gd::Bdd(r) => r,
+        }
+    }
+
+    /// The union of two guards.
+    pub(crate) fn or(&mut self, bdd: &mut Bdd, a: Gd, b: Gd) -> Gd {
+        let x = self.to_bdd(bdd, a);
+        let y = self.to_bdd(bdd, b);
+        let r = bdd.or(x, y);
+        self.of_bdd(bdd, r)
+    }
+
+    /// A total order on guards, `Equal` iff they denote the same letters.
+    pub(crate) fn cmp(&self, a: Gd, b: Gd) -> Ordering {
+        match (a, b) {
+            (Gd::Cube(s1, l1), Gd::Cube(s2, l2)) => self.get(s1, l1).cmp(self.get(s2, l2)),
+            (Gd::Cube(..), Gd::Bdd(_)) => Ordering::Less,
+            (Gd::Bdd(_), Gd::Cube(..)) => Ordering::Greater,
+            (Gd::Bdd(x), Gd::Bdd(y)) => x.cmp(&y),
+        }
+    }
+
+    /// Stores the public form of a guard in `arena`.
+    pub(crate) fn to_guard(&self, bdd: &mut Bdd, g: Gd, arena: &mut GuardArena) -> GuardRange {
+        match g {
+            Gd::Cube(s, l) => arena.cube(self.get(s, l)),
+            Gd::Bdd(r) => arena.bdd(bdd, r),
+        }
     }
 }
 

@@ -147,9 +147,8 @@ impl<A> TaskAutomaton<A> {
 /// `guard` requires to be true.
 pub fn subgoal_cost(guard: &Guard) -> f64 {
     let k = guard
-        .cubes()
-        .iter()
-        .map(|c| c.positive.len())
+        .cube_lits()
+        .map(|c| c.positives())
         .min()
         .unwrap_or(0)
         .max(1);

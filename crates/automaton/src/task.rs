@@ -36,11 +36,12 @@
 //! the offending subformula. [`TaskAutomaton::new_unchecked`] builds the automaton of
 //! the lasso reading for any formula.
 
+use crate::bdd::Lit;
 use crate::bdd::{FALSE, Ref, TRUE};
 use crate::error::Error;
 use crate::expand::Expander;
 use crate::formula::{self, Fid, Node, Store};
-use crate::guard::{Guard, Letter};
+use crate::guard::{Gd, Guard, GuardArena, GuardRange, Letter, Lits};
 use limp_ltl::Formula;
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
@@ -116,17 +117,28 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
         let n_atoms = u32::try_from(atoms.len()).expect("invariant: fewer than 2^32 atoms");
         let text = store.to_text(root, &|i| atoms[i as usize].to_string());
         let mut exp = Expander::new(store, &[root], n_atoms, false);
-        let raw = explore(&mut exp, root);
-        let min = minimize(&mut exp, &raw);
+        let mut raw = explore(&mut exp, root);
+        let min = minimize(&mut exp, &mut raw);
         let name = |i: u32| atoms[i as usize].to_string();
+        let mut arena = GuardArena::default();
+        let ranges: Vec<Vec<(GuardRange, usize)>> = min
+            .edges
+            .iter()
+            .map(|es| {
+                es.iter()
+                    .map(|&(g, t)| (raw.lits.to_guard(&mut exp.bdd, g, &mut arena), t))
+                    .collect()
+            })
+            .collect();
+        let frozen = arena.freeze();
         let mut states = Vec::with_capacity(min.residual.len());
         for (i, &res) in min.residual.iter().enumerate() {
             let rf = exp.state_formula(res);
-            let transitions = min.edges[i]
+            let transitions = ranges[i]
                 .iter()
                 .map(|&(g, t)| Transition {
                     target: t,
-                    guard: Guard::from_bdd(&mut exp.bdd, g),
+                    guard: frozen.guard(g),
                 })
                 .collect();
             states.push(TaskState {
@@ -377,10 +389,25 @@ struct Raw {
     /// Residual BDD of each state; state 0 is initial.
     residual: Vec<Ref>,
     accepting: Vec<bool>,
-    /// Per state, `(guard, target)`.
-    edges: Vec<Vec<(Ref, usize)>>,
+    /// Per state, `(guard, target)`, targets distinct.
+    edges: Vec<Vec<(Gd, usize)>>,
+    /// The literals of the cube guards.
+    lits: Lits,
 }
 
+/// Most letter-paths enumerated for one state before falling back to the memoised
+/// BDD split (the paths of a BDD can be exponentially more than its nodes).
+const PATH_BUDGET: usize = 1 << 16;
+
+/// Explores the reachable (residual, accept bit) pairs.
+///
+/// The successors of a residual `s` are read off `T = compose(s)` by enumerating the
+/// paths through its atom levels: each path is a cube of letters (the variables it
+/// tests), ending in the successor residual. The accept bit of a successor `r` reached
+/// by letter `σ` is `σ ∈ lasso_guard(r)`; the path is extended only by the variables
+/// that this guard tests and the path leaves open. Paths that reach the same
+/// (residual, bit) are joined with a BDD union; a lone path is the guard itself, so the
+/// common case builds no BDD node per edge.
 fn explore(exp: &mut Expander, root: Fid) -> Raw {
     let n_atoms = exp.n_atoms;
     let init = exp.lift(root);
@@ -389,10 +416,21 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
         residual: vec![init],
         accepting: vec![false],
         edges: Vec::new(),
+        lits: Lits::default(),
     };
     index.insert((init, false), 0);
     // Both bits of one residual share their outgoing edges.
     let mut by_residual: FxHashMap<Ref, usize> = FxHashMap::default();
+    let mut walker = PathWalker {
+        path: Vec::new(),
+        assign: vec![0; n_atoms as usize],
+        leaves: Vec::new(),
+        scratch: Vec::new(),
+        budget: PATH_BUDGET,
+        n_atoms,
+    };
+    // Per raw target, the index of its edge in the state being expanded (+ stamp).
+    let mut slot: Vec<(usize, usize)> = vec![(usize::MAX, 0)];
     let mut q = 0;
     while q < raw.residual.len() {
         let s = raw.residual[q];
@@ -404,86 +442,205 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
         }
         by_residual.insert(s, q);
         let t = exp.compose(s);
-        let split = exp.split(t, n_atoms);
-        let mut edges = Vec::with_capacity(split.len() + 1);
-        for &(g, succ) in split.iter() {
-            let acc = exp.lasso_guard(succ);
-            let (g1, g0) = match acc {
-                TRUE => (g, FALSE),
-                FALSE => (FALSE, g),
-                _ => (exp.bdd.and(g, acc), exp.bdd.diff(g, acc)),
-            };
-            for (gb, bit) in [(g1, true), (g0, false)] {
-                if gb == FALSE {
-                    continue;
-                }
-                let next = raw.residual.len();
-                let id = *index.entry((succ, bit)).or_insert(next);
-                if id == next {
-                    raw.residual.push(succ);
-                    raw.accepting.push(bit);
-                }
-                edges.push((gb, id));
+        walker.leaves.clear();
+        walker.scratch.clear();
+        walker.budget = PATH_BUDGET;
+        let complete = walker.walk(exp, t);
+        let mut edges: Vec<(Gd, usize)> = Vec::new();
+        // Targets reached by several paths: their guards are recomputed below.
+        let mut multi: Vec<usize> = Vec::new();
+        let mut add = |raw: &mut Raw,
+                       slot: &mut Vec<(usize, usize)>,
+                       edges: &mut Vec<(Gd, usize)>,
+                       g: Gd,
+                       succ: Ref,
+                       bit: bool| {
+            let next = raw.residual.len();
+            let id = *index.entry((succ, bit)).or_insert(next);
+            if id == next {
+                raw.residual.push(succ);
+                raw.accepting.push(bit);
+                slot.push((usize::MAX, 0));
             }
+            if slot[id].0 == q {
+                multi.push(slot[id].1);
+            } else {
+                slot[id] = (q, edges.len());
+                edges.push((g, id));
+            }
+        };
+        if complete {
+            for &(start, len, succ, bit) in &walker.leaves {
+                let cube = &walker.scratch[start..start + len];
+                let g = raw.lits.push(cube);
+                add(&mut raw, &mut slot, &mut edges, g, succ, bit);
+            }
+        } else {
+            // Too many paths: split `T` symbolically.
+            let split = exp.split(t, n_atoms);
+            for &(g, succ) in split.iter() {
+                let acc = exp.lasso_guard(succ);
+                let g1 = exp.bdd.and(g, acc);
+                let g0 = exp.bdd.diff(g, acc);
+                for (gb, bit) in [(g1, true), (g0, false)] {
+                    if gb != FALSE {
+                        let gd = raw.lits.of_bdd(&exp.bdd, gb);
+                        add(&mut raw, &mut slot, &mut edges, gd, succ, bit);
+                    }
+                }
+            }
+            exp.clear_split_memo();
+        }
+        multi.sort_unstable();
+        multi.dedup();
+        for &k in &multi {
+            let target = edges[k].1;
+            let (succ, bit) = (raw.residual[target], raw.accepting[target]);
+            let mut g = exp.reach(t, n_atoms, succ);
+            let acc = exp.lasso_guard(succ);
+            g = if bit {
+                exp.bdd.and(g, acc)
+            } else {
+                exp.bdd.diff(g, acc)
+            };
+            edges[k].0 = raw.lits.of_bdd(&exp.bdd, g);
         }
         raw.edges.push(edges);
-        // The split memo only pays within one expansion; keeping it grows memory.
-        exp.clear_split_memo();
         q += 1;
     }
     raw
 }
 
+/// Enumerates the letter-paths of one expansion `T` (see [`explore`]).
+struct PathWalker {
+    /// The literals of the current path, in the order they were chosen.
+    path: Vec<Lit>,
+    /// Per atom: 0 free, 1 false, 2 true on the current path.
+    assign: Vec<u8>,
+    /// `(start, len, successor, bit)`: the cube is `scratch[start..start + len]`.
+    leaves: Vec<(usize, usize, Ref, bool)>,
+    scratch: Vec<Lit>,
+    budget: usize,
+    n_atoms: u32,
+}
+
+impl PathWalker {
+    /// Walks the atom levels of `t`; `false` when the budget ran out.
+    fn walk(&mut self, exp: &mut Expander, t: Ref) -> bool {
+        match exp.bdd.var(t) {
+            Some(v) if v < self.n_atoms => {
+                let (lo, hi) = (exp.bdd.lo(t), exp.bdd.hi(t));
+                self.branch(v, false);
+                let ok = self.walk(exp, lo);
+                self.unbranch(v);
+                if !ok {
+                    return false;
+                }
+                self.branch(v, true);
+                let ok = self.walk(exp, hi);
+                self.unbranch(v);
+                ok
+            }
+            _ => {
+                let acc = exp.lasso_guard(t);
+                self.bit(exp, acc, t, false)
+            }
+        }
+    }
+
+    /// Resolves the accept bit of successor `succ` on the current path.
+    fn bit(&mut self, exp: &Expander, mut acc: Ref, succ: Ref, extended: bool) -> bool {
+        loop {
+            match acc {
+                FALSE | TRUE => {
+                    if self.budget == 0 {
+                        return false;
+                    }
+                    self.budget -= 1;
+                    let start = self.scratch.len();
+                    self.scratch.extend_from_slice(&self.path);
+                    if extended {
+                        self.scratch[start..].sort_unstable();
+                    }
+                    self.leaves
+                        .push((start, self.path.len(), succ, acc == TRUE));
+                    return true;
+                }
+                _ => {
+                    let v = exp.bdd.var(acc).expect("invariant: non-terminal");
+                    match self.assign[v as usize] {
+                        1 => acc = exp.bdd.lo(acc),
+                        2 => acc = exp.bdd.hi(acc),
+                        _ => {
+                            let (lo, hi) = (exp.bdd.lo(acc), exp.bdd.hi(acc));
+                            self.branch(v, false);
+                            let ok = self.bit(exp, lo, succ, true);
+                            self.unbranch(v);
+                            if !ok {
+                                return false;
+                            }
+                            self.branch(v, true);
+                            let ok = self.bit(exp, hi, succ, true);
+                            self.unbranch(v);
+                            return ok;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn branch(&mut self, v: u32, value: bool) {
+        self.path.push((v, value));
+        self.assign[v as usize] = 1 + u8::from(value);
+    }
+
+    fn unbranch(&mut self, v: u32) {
+        self.path.pop();
+        self.assign[v as usize] = 0;
+    }
+}
+
 struct Minimal {
     residual: Vec<Ref>,
     accepting: Vec<bool>,
-    edges: Vec<Vec<(Ref, usize)>>,
+    edges: Vec<Vec<(Gd, usize)>>,
 }
 
-/// Moore partition refinement, then the quotient numbered breadth-first from the
-/// initial state, with edges merged per target.
-fn minimize(exp: &mut Expander, raw: &Raw) -> Minimal {
+/// Hopcroft partition refinement over symbolic letters, then the quotient numbered
+/// breadth-first from the initial state, with edges merged per target.
+///
+/// A splitter `S` (a block) splits every block by `g_q(S)`, the letters that take `q`
+/// into `S` (canonical, `false` when no edge enters `S`). Two states are equivalent
+/// iff `g_q(C) = g_q'(C)` for every class `C` of the final partition, so the fixpoint
+/// is the coarsest bisimulation, i.e. the minimal DFA. As in Hopcroft's algorithm,
+/// when a block that is not waiting splits, all its parts but the largest are queued:
+/// `g_q(B \ B1) = g_q(B) & !g_q(B1)` makes the last part redundant. Only edges into
+/// the splitter are touched, so the large unions of guards that a Moore round builds
+/// for coarse classes are never formed.
+fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
+    let class = hopcroft(exp, raw);
+    let count = class.iter().copied().max().map_or(0, |m| m + 1);
     let n = raw.residual.len();
-    let mut class: Vec<usize> = raw.accepting.iter().map(|&a| usize::from(a)).collect();
-    let mut count = if raw.accepting.iter().all(|&a| a) || raw.accepting.iter().all(|&a| !a) {
-        class.iter_mut().for_each(|c| *c = 0);
-        1
-    } else {
-        2
-    };
-    let mut sig_edges: Vec<Vec<(usize, Ref)>> = vec![Vec::new(); n];
-    loop {
-        let mut ids: FxHashMap<(usize, Vec<(usize, Ref)>), usize> = FxHashMap::default();
-        let mut next = vec![0; n];
-        for q in 0..n {
-            let mut sig: Vec<(usize, Ref)> =
-                raw.edges[q].iter().map(|&(g, t)| (class[t], g)).collect();
-            sig.sort_unstable_by_key(|e| e.0);
-            let mut merged: Vec<(usize, Ref)> = Vec::with_capacity(sig.len());
-            for (c, g) in sig {
-                match merged.last_mut() {
-                    Some(last) if last.0 == c => last.1 = exp.bdd.or(last.1, g),
-                    _ => merged.push((c, g)),
-                }
-            }
-            let len = ids.len();
-            next[q] = *ids.entry((class[q], merged.clone())).or_insert(len);
-            sig_edges[q] = merged;
-        }
-        let new_count = ids.len();
-        if new_count == count {
-            // Stable: keep `class`, the numbering `sig_edges` refers to.
-            break;
-        }
-        class = next;
-        count = new_count;
-    }
-    // Number classes breadth-first from the initial state's class, the dead class
-    // (the rejecting sink, from which no accepting class is reachable) last.
     let mut rep = vec![usize::MAX; count];
     for q in (0..n).rev() {
         rep[class[q]] = q;
     }
+    let mut sig_edges: Vec<Vec<(usize, Gd)>> = vec![Vec::new(); n];
+    for &q in &rep {
+        let mut sig: Vec<(usize, Gd)> = raw.edges[q].iter().map(|&(g, t)| (class[t], g)).collect();
+        sig.sort_unstable_by_key(|e| e.0);
+        let mut merged: Vec<(usize, Gd)> = Vec::with_capacity(sig.len());
+        for (c, g) in sig {
+            match merged.last_mut() {
+                Some(last) if last.0 == c => last.1 = raw.lits.or(&mut exp.bdd, last.1, g),
+                _ => merged.push((c, g)),
+            }
+        }
+        sig_edges[q] = merged;
+    }
+    // Number classes breadth-first from the initial state's class, the dead class
+    // (the rejecting sink, from which no accepting class is reachable) last.
     let mut alive = vec![false; count];
     let mut preds = vec![Vec::new(); count];
     for c in 0..count {
@@ -536,12 +693,177 @@ fn minimize(exp: &mut Expander, raw: &Raw) -> Minimal {
         let q = rep[c];
         m.residual.push(raw.residual[q]);
         m.accepting.push(raw.accepting[q]);
-        let mut edges: Vec<(Ref, usize)> =
+        let mut edges: Vec<(Gd, usize)> =
             sig_edges[q].iter().map(|&(t, g)| (g, order[t])).collect();
         edges.sort_unstable_by_key(|e| e.1);
         m.edges.push(edges);
     }
     m
+}
+
+/// The coarsest stable partition of the raw states (see [`minimize`]): a class id per
+/// state, classes numbered from 0.
+fn hopcroft(exp: &mut Expander, raw: &mut Raw) -> Vec<usize> {
+    let n = raw.residual.len();
+    // Predecessor edges, compressed rows.
+    let mut start = vec![0usize; n + 1];
+    for es in &raw.edges {
+        for &(_, t) in es {
+            start[t + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut preds: Vec<(u32, Gd)> = vec![(0, Gd::Bdd(FALSE)); start[n]];
+    for (q, es) in raw.edges.iter().enumerate() {
+        let qq = u32::try_from(q).expect("invariant: fewer than 2^32 states");
+        for &(g, t) in es {
+            preds[fill[t]] = (qq, g);
+            fill[t] += 1;
+        }
+    }
+    // The partition: block of each state, members of each block, position in it.
+    let mut block = vec![0usize; n];
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    let mut pos = vec![0usize; n];
+    let (acc, rej): (Vec<usize>, Vec<usize>) = (0..n).partition(|&q| raw.accepting[q]);
+    for part in [acc, rej] {
+        if part.is_empty() {
+            continue;
+        }
+        let b = members.len();
+        for (i, &q) in part.iter().enumerate() {
+            block[q] = b;
+            pos[q] = i;
+        }
+        members.push(part);
+    }
+    let mut waiting: Vec<usize> = Vec::new();
+    let mut in_waiting: Vec<bool> = vec![false; members.len()];
+    if members.len() == 2 {
+        let smaller = usize::from(members[1].len() < members[0].len());
+        waiting.push(smaller);
+        in_waiting[smaller] = true;
+    }
+    let mut into: Vec<Option<Gd>> = vec![None; n];
+    let mut touched: Vec<usize> = Vec::new();
+    let mut splitter: Vec<usize> = Vec::new();
+    let mut groups: Vec<(usize, usize)> = Vec::new();
+    let mut sizes: Vec<(usize, usize)> = Vec::new();
+    while let Some(s) = waiting.pop() {
+        in_waiting[s] = false;
+        splitter.clear();
+        splitter.extend_from_slice(&members[s]);
+        for &t in &splitter {
+            for &(q, g) in &preds[start[t]..start[t + 1]] {
+                let q = q as usize;
+                into[q] = Some(match into[q] {
+                    None => {
+                        touched.push(q);
+                        g
+                    }
+                    Some(old) => raw.lits.or(&mut exp.bdd, old, g),
+                });
+            }
+        }
+        {
+            let lits = &raw.lits;
+            let key = |q: usize| into[q].expect("invariant: touched");
+            touched.sort_unstable_by(|&x, &y| {
+                block[x]
+                    .cmp(&block[y])
+                    .then_with(|| lits.cmp(key(x), key(y)))
+            });
+        }
+        let mut i = 0;
+        while i < touched.len() {
+            let b = block[touched[i]];
+            let mut j = i;
+            while j < touched.len() && block[touched[j]] == b {
+                j += 1;
+            }
+            // Groups of equal `into` within touched[i..j].
+            groups.clear();
+            let mut k = i;
+            while k < j {
+                let gk = into[touched[k]].expect("invariant: touched");
+                let mut l = k + 1;
+                while l < j
+                    && raw
+                        .lits
+                        .cmp(into[touched[l]].expect("invariant: touched"), gk)
+                        .is_eq()
+                {
+                    l += 1;
+                }
+                groups.push((k, l));
+                k = l;
+            }
+            let untouched = members[b].len() - (j - i);
+            if groups.len() > 1 || untouched > 0 {
+                // The part that keeps id `b`: the untouched rest, or else the largest group.
+                let keep = if untouched > 0 {
+                    None
+                } else {
+                    groups
+                        .iter()
+                        .enumerate()
+                        .max_by_key(|(_, (k, l))| l - k)
+                        .map(|(gi, _)| gi)
+                };
+                sizes.clear();
+                sizes.push((untouched, b));
+                for (gi, &(k, l)) in groups.iter().enumerate() {
+                    if Some(gi) == keep {
+                        sizes[0] = (l - k, b);
+                        continue;
+                    }
+                    let nb = members.len();
+                    let mut part = Vec::with_capacity(l - k);
+                    for &q in &touched[k..l] {
+                        // Remove q from block b (swap-remove, fixing positions).
+                        let p = pos[q];
+                        let last = members[b].pop().expect("invariant: q is a member");
+                        if last != q {
+                            members[b][p] = last;
+                            pos[last] = p;
+                        }
+                        block[q] = nb;
+                        pos[q] = part.len();
+                        part.push(q);
+                    }
+                    sizes.push((part.len(), nb));
+                    members.push(part);
+                    in_waiting.push(false);
+                }
+                if in_waiting[b] {
+                    for &(_, nb) in &sizes[1..] {
+                        waiting.push(nb);
+                        in_waiting[nb] = true;
+                    }
+                } else {
+                    let largest = sizes
+                        .iter()
+                        .max_by_key(|(size, _)| *size)
+                        .map(|&(_, id)| id);
+                    for &(_, id) in sizes.iter() {
+                        if Some(id) != largest {
+                            waiting.push(id);
+                            in_waiting[id] = true;
+                        }
+                    }
+                }
+            }
+            i = j;
+        }
+        for &q in &touched {
+            into[q] = None;
+        }
+        touched.clear();
+    }
+    block
 }
 
 /// The first subformula (in the boolean skeleton of `f`) that makes it not a task.

@@ -51,3 +51,59 @@ proptest! {
         }
     }
 }
+
+/// The number of states of the minimal DFA equivalent to `t`, by Moore refinement on
+/// explicit letters (a brute-force reference for the symbolic Hopcroft refinement).
+fn explicit_minimal_size(t: &TaskAutomaton<Atom>) -> usize {
+    let n = t.atoms().len();
+    let letters: Vec<Letter> = (0..(1usize << n))
+        .map(|m| Letter::from_true_atoms((0..n).filter(|i| m >> i & 1 == 1)))
+        .collect();
+    let delta: Vec<Vec<usize>> = (0..t.state_count())
+        .map(|q| letters.iter().map(|l| t.step(q, l)).collect())
+        .collect();
+    // Reachable states only.
+    let mut reach = vec![false; t.state_count()];
+    let mut stack = vec![t.initial()];
+    reach[t.initial()] = true;
+    while let Some(q) = stack.pop() {
+        for &r in &delta[q] {
+            if !reach[r] {
+                reach[r] = true;
+                stack.push(r);
+            }
+        }
+    }
+    let states: Vec<usize> = (0..t.state_count()).filter(|&q| reach[q]).collect();
+    let mut class: Vec<usize> = (0..t.state_count())
+        .map(|q| usize::from(t.is_accepting(q)))
+        .collect();
+    loop {
+        let mut ids = std::collections::HashMap::new();
+        let mut next = class.clone();
+        for &q in &states {
+            let sig: Vec<usize> = delta[q].iter().map(|&r| class[r]).collect();
+            let len = ids.len();
+            next[q] = *ids.entry((class[q], sig)).or_insert(len);
+        }
+        let before = states
+            .iter()
+            .map(|&q| class[q])
+            .collect::<BTreeSet<_>>()
+            .len();
+        class = next;
+        if ids.len() == before {
+            return ids.len();
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn task_automaton_is_minimal(f in (1usize..=4).prop_flat_map(|n| strategy::plain_formula(n, 5, 15))) {
+        let t = TaskAutomaton::new_unchecked(&f);
+        prop_assert_eq!(explicit_minimal_size(&t), t.state_count(), "formula {}", f);
+    }
+}
