@@ -229,7 +229,7 @@ fn write_summary(out: &mut impl Write, plan: &Plan) -> std::io::Result<()> {
 }
 
 /// A step in a few words: `go near sofa_1 (4.20 m)`, `pick mug_1`.
-fn step_label(step: &Step) -> String {
+pub(crate) fn step_label(step: &Step) -> String {
     let target = step.target_id.as_deref().unwrap_or("-");
     match step.skill {
         StepSkill::Near => format!("go near {target} ({:.2} m)", step.length_m.unwrap_or(0.0)),
