@@ -57,6 +57,7 @@ pub(crate) struct Expander {
     compose_memo: FxHashMap<Ref, Ref>,
     lasso_memo: FxHashMap<Ref, Ref>,
     split_memo: FxHashMap<(Ref, u32), Split>,
+    reach_memo: FxHashMap<(Ref, Ref, u32), Ref>,
 }
 
 impl Expander {
@@ -116,6 +117,7 @@ impl Expander {
             compose_memo: FxHashMap::default(),
             lasso_memo: FxHashMap::default(),
             split_memo: FxHashMap::default(),
+            reach_memo: FxHashMap::default(),
         }
     }
 
@@ -376,26 +378,15 @@ impl Expander {
     /// at or below the boundary: the guard of `target` in [`Expander::split`], for one
     /// target only.
     pub(crate) fn reach(&mut self, t: Ref, boundary: u32, target: Ref) -> Ref {
-        let mut memo = FxHashMap::default();
-        self.reach_rec(t, boundary, target, &mut memo)
-    }
-
-    fn reach_rec(
-        &mut self,
-        t: Ref,
-        boundary: u32,
-        target: Ref,
-        memo: &mut FxHashMap<Ref, Ref>,
-    ) -> Ref {
         match self.bdd.var(t) {
             Some(v) if v < boundary => {
-                if let Some(&r) = memo.get(&t) {
+                if let Some(&r) = self.reach_memo.get(&(t, target, boundary)) {
                     return r;
                 }
-                let lo = self.reach_rec(self.bdd.lo(t), boundary, target, memo);
-                let hi = self.reach_rec(self.bdd.hi(t), boundary, target, memo);
+                let lo = self.reach(self.bdd.lo(t), boundary, target);
+                let hi = self.reach(self.bdd.hi(t), boundary, target);
                 let r = self.bdd.node_with(v, lo, hi);
-                memo.insert(t, r);
+                self.reach_memo.insert((t, target, boundary), r);
                 r
             }
             _ => {

@@ -106,7 +106,7 @@ impl Cube {
 /// the [`Cube`] list on first use.
 pub struct Guard {
     /// Encoded cubes: per cube its literal count, then its literals `atom << 1 | positive`.
-    data: Arc<[u32]>,
+    data: Arc<Vec<u32>>,
     start: u32,
     end: u32,
     cubes: OnceLock<Vec<Cube>>,
@@ -143,15 +143,25 @@ impl fmt::Debug for Guard {
     }
 }
 
-/// Collects the encoded cubes of many guards into one buffer (see [`Guard`]).
+/// Collects the encoded cubes of many guards into one buffer (see [`Guard`]), and the
+/// guards under construction ([`Gd`]) whose cubes point into it.
 #[derive(Debug, Default)]
 pub(crate) struct GuardArena {
-    data: Vec<u32>,
+    pub(crate) data: Vec<u32>,
 }
 
 /// A guard stored in a [`GuardArena`]: the range of its encoding.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct GuardRange(u32, u32);
+
+/// The encoding of a literal.
+pub(crate) fn encode(v: u32, pos: bool) -> u32 {
+    v << 1 | u32::from(pos)
+}
+
+fn decode(w: u32) -> Lit {
+    (w >> 1, w & 1 == 1)
+}
 
 impl GuardArena {
     fn begin(&self) -> u32 {
@@ -162,15 +172,75 @@ impl GuardArena {
         self.data
             .push(u32::try_from(lits.len()).expect("invariant: short cube"));
         for (v, pos) in lits {
-            self.data.push(v << 1 | u32::from(pos));
+            self.data.push(encode(v, pos));
         }
     }
 
-    /// A one-cube guard (literals sorted by variable).
-    pub(crate) fn cube(&mut self, lits: &[Lit]) -> GuardRange {
-        let start = self.begin();
+    /// Stores a cube (literals sorted by variable) as a guard under construction.
+    pub(crate) fn cube(&mut self, lits: &[Lit]) -> Gd {
         self.push_cube(lits.iter().copied());
-        GuardRange(start, self.begin())
+        let end = self.begin();
+        let len = u32::try_from(lits.len()).expect("invariant: short cube");
+        Gd::Cube(end - len, len)
+    }
+
+    /// The encoded literals of a cube guard.
+    pub(crate) fn get(&self, start: u32, len: u32) -> &[u32] {
+        &self.data[start as usize..(start + len) as usize]
+    }
+
+    /// The canonical guard of a non-false BDD.
+    pub(crate) fn of_bdd(&mut self, bdd: &Bdd, f: Ref) -> Gd {
+        match bdd.as_cube(f) {
+            Some(cube) => self.cube(&cube),
+            None => Gd::Bdd(f),
+        }
+    }
+
+    /// The BDD of a guard.
+    pub(crate) fn to_bdd(&self, bdd: &mut Bdd, g: Gd) -> Ref {
+        match g {
+            Gd::Cube(s, l) => {
+                let mut r = crate::bdd::TRUE;
+                for &w in self.get(s, l).iter().rev() {
+                    let (v, pos) = decode(w);
+                    r = if pos {
+                        bdd.node_with(v, crate::bdd::FALSE, r)
+                    } else {
+                        bdd.node_with(v, r, crate::bdd::FALSE)
+                    };
+                }
+                r
+            }
+            Gd::Bdd(r) => r,
+        }
+    }
+
+    /// The union of two guards.
+    pub(crate) fn or(&mut self, bdd: &mut Bdd, a: Gd, b: Gd) -> Gd {
+        let x = self.to_bdd(bdd, a);
+        let y = self.to_bdd(bdd, b);
+        let r = bdd.or(x, y);
+        self.of_bdd(bdd, r)
+    }
+
+    /// A total order on guards, `Equal` iff they denote the same letters.
+    pub(crate) fn cmp(&self, a: Gd, b: Gd) -> Ordering {
+        match (a, b) {
+            (Gd::Cube(s1, l1), Gd::Cube(s2, l2)) => self.get(s1, l1).cmp(self.get(s2, l2)),
+            (Gd::Cube(..), Gd::Bdd(_)) => Ordering::Less,
+            (Gd::Bdd(_), Gd::Cube(..)) => Ordering::Greater,
+            (Gd::Bdd(x), Gd::Bdd(y)) => x.cmp(&y),
+        }
+    }
+
+    /// The public form of a guard: a cube is already stored (its length word precedes
+    /// it); a BDD is appended as its irredundant sum-of-products.
+    pub(crate) fn range(&mut self, bdd: &mut Bdd, g: Gd) -> GuardRange {
+        match g {
+            Gd::Cube(s, l) => GuardRange(s - 1, s + l),
+            Gd::Bdd(r) => self.bdd(bdd, r),
+        }
     }
 
     /// The guard of a BDD, as its irredundant sum-of-products (cubes shortest first).
@@ -187,7 +257,7 @@ impl GuardArena {
     /// Freezes the buffer; `guard` then turns ranges into guards.
     pub(crate) fn freeze(self) -> FrozenGuards {
         FrozenGuards {
-            data: Arc::from(self.data),
+            data: Arc::new(self.data),
         }
     }
 }
@@ -195,7 +265,7 @@ impl GuardArena {
 /// A frozen [`GuardArena`].
 #[derive(Debug)]
 pub(crate) struct FrozenGuards {
-    data: Arc<[u32]>,
+    data: Arc<Vec<u32>>,
 }
 
 impl FrozenGuards {
@@ -216,7 +286,10 @@ pub(crate) struct CubeLits<'a>(&'a [u32]);
 impl CubeLits<'_> {
     /// `(atom, polarity)` in atom order.
     pub(crate) fn iter(&self) -> impl Iterator<Item = (usize, bool)> + '_ {
-        self.0.iter().map(|&w| ((w >> 1) as usize, w & 1 == 1))
+        self.0.iter().map(|&w| {
+            let (v, pos) = decode(w);
+            (v as usize, pos)
+        })
     }
 
     /// Number of positive literals.
@@ -234,7 +307,7 @@ impl Guard {
     fn from_words(words: Vec<u32>) -> Self {
         let end = u32::try_from(words.len()).expect("invariant: short guard");
         Self {
-            data: Arc::from(words),
+            data: Arc::new(words),
             start: 0,
             end,
             cubes: OnceLock::new(),
@@ -354,73 +427,10 @@ impl Guard {
 /// `Gd`s denote the same guard iff [`gd_cmp`] says `Equal`. Never `false`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Gd {
-    /// Literals `arena[start..start + len]`.
+    /// Encoded literals `arena.data[start..start + len]` (preceded by the length word).
     Cube(u32, u32),
     /// A BDD with at least two cubes in every cover.
     Bdd(Ref),
-}
-
-/// The arena of cube literals that [`Gd::Cube`] points into.
-#[derive(Debug, Default)]
-pub(crate) struct Lits(pub(crate) Vec<Lit>);
-
-impl Lits {
-    /// Stores a cube (literals sorted by variable).
-    pub(crate) fn push(&mut self, cube: &[Lit]) -> Gd {
-        let start = u32::try_from(self.0.len()).expect("invariant: fewer than 2^32 literals");
-        self.0.extend_from_slice(cube);
-        Gd::Cube(
-            start,
-            u32::try_from(cube.len()).expect("invariant: short cube"),
-        )
-    }
-
-    /// The literals of a cube guard.
-    pub(crate) fn get(&self, start: u32, len: u32) -> &[Lit] {
-        &self.0[start as usize..(start + len) as usize]
-    }
-
-    /// The canonical guard of a non-false BDD.
-    pub(crate) fn of_bdd(&mut self, bdd: &Bdd, f: Ref) -> Gd {
-        match bdd.as_cube(f) {
-            Some(cube) => self.push(&cube),
-            None => Gd::Bdd(f),
-        }
-    }
-
-    /// The BDD of a guard.
-    pub(crate) fn to_bdd(&self, bdd: &mut Bdd, g: Gd) -> Ref {
-        match g {
-            Gd::Cube(s, l) => bdd.sorted_cube(self.get(s, l)),
-            Gd::Bdd(r) => r,
-        }
-    }
-
-    /// The union of two guards.
-    pub(crate) fn or(&mut self, bdd: &mut Bdd, a: Gd, b: Gd) -> Gd {
-        let x = self.to_bdd(bdd, a);
-        let y = self.to_bdd(bdd, b);
-        let r = bdd.or(x, y);
-        self.of_bdd(bdd, r)
-    }
-
-    /// A total order on guards, `Equal` iff they denote the same letters.
-    pub(crate) fn cmp(&self, a: Gd, b: Gd) -> Ordering {
-        match (a, b) {
-            (Gd::Cube(s1, l1), Gd::Cube(s2, l2)) => self.get(s1, l1).cmp(self.get(s2, l2)),
-            (Gd::Cube(..), Gd::Bdd(_)) => Ordering::Less,
-            (Gd::Bdd(_), Gd::Cube(..)) => Ordering::Greater,
-            (Gd::Bdd(x), Gd::Bdd(y)) => x.cmp(&y),
-        }
-    }
-
-    /// Stores the public form of a guard in `arena`.
-    pub(crate) fn to_guard(&self, bdd: &mut Bdd, g: Gd, arena: &mut GuardArena) -> GuardRange {
-        match g {
-            Gd::Cube(s, l) => arena.cube(self.get(s, l)),
-            Gd::Bdd(r) => arena.bdd(bdd, r),
-        }
-    }
 }
 
 impl fmt::Display for Guard {

@@ -41,7 +41,7 @@ use crate::bdd::{FALSE, Ref, TRUE};
 use crate::error::Error;
 use crate::expand::Expander;
 use crate::formula::{self, Fid, Node, Store};
-use crate::guard::{Gd, Guard, GuardArena, GuardRange, Letter, Lits};
+use crate::guard::{Gd, Guard, GuardArena, GuardRange, Letter, encode};
 use limp_ltl::Formula;
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
@@ -120,13 +120,13 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
         let mut raw = explore(&mut exp, root);
         let min = minimize(&mut exp, &mut raw);
         let name = |i: u32| atoms[i as usize].to_string();
-        let mut arena = GuardArena::default();
+        let mut arena = std::mem::take(&mut raw.lits);
         let ranges: Vec<Vec<(GuardRange, usize)>> = min
             .edges
             .iter()
             .map(|es| {
                 es.iter()
-                    .map(|&(g, t)| (raw.lits.to_guard(&mut exp.bdd, g, &mut arena), t))
+                    .map(|&(g, t)| (arena.range(&mut exp.bdd, g), t))
                     .collect()
             })
             .collect();
@@ -147,8 +147,7 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
                 transitions,
             });
         }
-        let states = renumber_by_progress(states);
-        let violated = find_violated(&states);
+        let (states, violated) = renumber_by_progress(states, min.dead);
         let done = (0..states.len()).find(|&q| {
             states[q].accepting
                 && states[q]
@@ -299,10 +298,12 @@ impl<A> TaskAutomaton<A> {
 /// Renumbers states in the order Dijkstra's algorithm settles them from the initial
 /// state under the default path cost ([`crate::paths::subgoal_cost`]), the rejecting
 /// sink last: along the preferred accepting path, state numbers increase.
-fn renumber_by_progress(states: Vec<TaskState>) -> Vec<TaskState> {
+fn renumber_by_progress(
+    states: Vec<TaskState>,
+    dead: Option<StateId>,
+) -> (Vec<TaskState>, Option<StateId>) {
     use std::cmp::Reverse;
     let n = states.len();
-    let dead = find_violated(&states);
     let mut rank = vec![usize::MAX; n];
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = std::collections::BinaryHeap::new();
@@ -340,9 +341,11 @@ fn renumber_by_progress(states: Vec<TaskState>) -> Vec<TaskState> {
         st.transitions.sort_by_key(|t| t.target);
         out[rank[q]] = Some(st);
     }
-    out.into_iter()
+    let states = out
+        .into_iter()
         .map(|s| s.expect("invariant: ranks are a permutation"))
-        .collect()
+        .collect();
+    (states, dead.map(|d| rank[d]))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -359,31 +362,6 @@ impl Ord for OrdF64 {
     }
 }
 
-fn find_violated(states: &[TaskState]) -> Option<StateId> {
-    // Backward reachability from the accepting states.
-    let n = states.len();
-    let mut preds = vec![Vec::new(); n];
-    for (q, s) in states.iter().enumerate() {
-        for t in &s.transitions {
-            preds[t.target].push(q);
-        }
-    }
-    let mut alive = vec![false; n];
-    let mut stack: Vec<usize> = (0..n).filter(|&q| states[q].accepting).collect();
-    for &q in &stack {
-        alive[q] = true;
-    }
-    while let Some(q) = stack.pop() {
-        for &p in &preds[q] {
-            if !alive[p] {
-                alive[p] = true;
-                stack.push(p);
-            }
-        }
-    }
-    (0..n).find(|&q| !alive[q])
-}
-
 /// The explored (unminimised) automaton.
 struct Raw {
     /// Residual BDD of each state; state 0 is initial.
@@ -392,7 +370,7 @@ struct Raw {
     /// Per state, `(guard, target)`, targets distinct.
     edges: Vec<Vec<(Gd, usize)>>,
     /// The literals of the cube guards.
-    lits: Lits,
+    lits: GuardArena,
 }
 
 /// Most letter-paths enumerated for one state before falling back to the memoised
@@ -416,7 +394,7 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
         residual: vec![init],
         accepting: vec![false],
         edges: Vec::new(),
-        lits: Lits::default(),
+        lits: GuardArena::default(),
     };
     index.insert((init, false), 0);
     // Both bits of one residual share their outgoing edges.
@@ -425,7 +403,6 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
         path: Vec::new(),
         assign: vec![0; n_atoms as usize],
         leaves: Vec::new(),
-        scratch: Vec::new(),
         budget: PATH_BUDGET,
         n_atoms,
     };
@@ -443,9 +420,8 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
         by_residual.insert(s, q);
         let t = exp.compose(s);
         walker.leaves.clear();
-        walker.scratch.clear();
         walker.budget = PATH_BUDGET;
-        let complete = walker.walk(exp, t);
+        let complete = walker.walk(exp, &mut raw.lits, t);
         let mut edges: Vec<(Gd, usize)> = Vec::new();
         // Targets reached by several paths: their guards are recomputed below.
         let mut multi: Vec<usize> = Vec::new();
@@ -470,9 +446,7 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
             }
         };
         if complete {
-            for &(start, len, succ, bit) in &walker.leaves {
-                let cube = &walker.scratch[start..start + len];
-                let g = raw.lits.push(cube);
+            for &(g, succ, bit) in &walker.leaves {
                 add(&mut raw, &mut slot, &mut edges, g, succ, bit);
             }
         } else {
@@ -517,39 +491,45 @@ struct PathWalker {
     path: Vec<Lit>,
     /// Per atom: 0 free, 1 false, 2 true on the current path.
     assign: Vec<u8>,
-    /// `(start, len, successor, bit)`: the cube is `scratch[start..start + len]`.
-    leaves: Vec<(usize, usize, Ref, bool)>,
-    scratch: Vec<Lit>,
+    /// `(cube, successor, bit)`, cubes stored in the arena.
+    leaves: Vec<(Gd, Ref, bool)>,
     budget: usize,
     n_atoms: u32,
 }
 
 impl PathWalker {
     /// Walks the atom levels of `t`; `false` when the budget ran out.
-    fn walk(&mut self, exp: &mut Expander, t: Ref) -> bool {
+    fn walk(&mut self, exp: &mut Expander, out: &mut GuardArena, t: Ref) -> bool {
         match exp.bdd.var(t) {
             Some(v) if v < self.n_atoms => {
                 let (lo, hi) = (exp.bdd.lo(t), exp.bdd.hi(t));
                 self.branch(v, false);
-                let ok = self.walk(exp, lo);
+                let ok = self.walk(exp, out, lo);
                 self.unbranch(v);
                 if !ok {
                     return false;
                 }
                 self.branch(v, true);
-                let ok = self.walk(exp, hi);
+                let ok = self.walk(exp, out, hi);
                 self.unbranch(v);
                 ok
             }
             _ => {
                 let acc = exp.lasso_guard(t);
-                self.bit(exp, acc, t, false)
+                self.bit(exp, out, acc, t, false)
             }
         }
     }
 
     /// Resolves the accept bit of successor `succ` on the current path.
-    fn bit(&mut self, exp: &Expander, mut acc: Ref, succ: Ref, extended: bool) -> bool {
+    fn bit(
+        &mut self,
+        exp: &Expander,
+        out: &mut GuardArena,
+        mut acc: Ref,
+        succ: Ref,
+        extended: bool,
+    ) -> bool {
         loop {
             match acc {
                 FALSE | TRUE => {
@@ -557,13 +537,16 @@ impl PathWalker {
                         return false;
                     }
                     self.budget -= 1;
-                    let start = self.scratch.len();
-                    self.scratch.extend_from_slice(&self.path);
+                    let len = u32::try_from(self.path.len()).expect("invariant: short path");
+                    out.data.push(len);
+                    let start = out.data.len();
+                    out.data
+                        .extend(self.path.iter().map(|&(v, pos)| encode(v, pos)));
                     if extended {
-                        self.scratch[start..].sort_unstable();
+                        out.data[start..].sort_unstable();
                     }
-                    self.leaves
-                        .push((start, self.path.len(), succ, acc == TRUE));
+                    let start = u32::try_from(start).expect("invariant: fewer than 2^32 words");
+                    self.leaves.push((Gd::Cube(start, len), succ, acc == TRUE));
                     return true;
                 }
                 _ => {
@@ -574,13 +557,13 @@ impl PathWalker {
                         _ => {
                             let (lo, hi) = (exp.bdd.lo(acc), exp.bdd.hi(acc));
                             self.branch(v, false);
-                            let ok = self.bit(exp, lo, succ, true);
+                            let ok = self.bit(exp, out, lo, succ, true);
                             self.unbranch(v);
                             if !ok {
                                 return false;
                             }
                             self.branch(v, true);
-                            let ok = self.bit(exp, hi, succ, true);
+                            let ok = self.bit(exp, out, hi, succ, true);
                             self.unbranch(v);
                             return ok;
                         }
@@ -602,6 +585,8 @@ impl PathWalker {
 }
 
 struct Minimal {
+    /// The rejecting sink (no accepting state reachable), if any.
+    dead: Option<usize>,
     residual: Vec<Ref>,
     accepting: Vec<bool>,
     edges: Vec<Vec<(Gd, usize)>>,
@@ -685,6 +670,11 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
         seq.push(d);
     }
     let mut m = Minimal {
+        dead: if alive[class[0]] {
+            dead.map(|_| seq.len() - 1)
+        } else {
+            Some(0)
+        },
         residual: Vec::new(),
         accepting: Vec::new(),
         edges: Vec::new(),
