@@ -28,7 +28,7 @@ use rustc_hash::FxHashSet;
 
 use crate::error::{Error, Result};
 use crate::goal::GoalRegion;
-use crate::neighbors::Grid;
+use crate::neighbors::{Grid, Scratch};
 use crate::outcome::{Plan, PlanOutcome, PlanStats};
 use crate::space::StateSpace;
 use crate::termination::Termination;
@@ -127,6 +127,9 @@ const OPEN: u8 = 1;
 const NEW_OPEN: u8 = 2;
 const CLOSED: u8 = 3;
 const NONE: u32 = u32::MAX;
+/// Grid cell side as a fraction of the expected k-nearest radius, by dimension (finer
+/// cells in low dimension: fewer scanned points outside the ball, more rows).
+const CELL_FRACTION: [f64; 5] = [0.5, 0.5, 0.34, 0.5, 0.5];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct HeapItem {
@@ -248,7 +251,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 points.push(p);
                 stats.samples += 1;
             }
-            if timed && attempts % 1024 == 0 && termination.should_stop(0) {
+            if timed && attempts.is_multiple_of(1024) && termination.should_stop(0) {
                 stats.sample_attempts = attempts;
                 return plan(PlanOutcome::Timeout, stats);
             }
@@ -282,7 +285,12 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             radius
         };
         let (lo, hi) = self.space.bounds();
-        let (grid, order) = Grid::build(lo, hi, r_k * 0.5, &points);
+        let cell = if cfg.nearest_k {
+            r_k * CELL_FRACTION[D.min(CELL_FRACTION.len() - 1)]
+        } else {
+            radius * 0.5
+        };
+        let (grid, order) = Grid::build(lo, hi, cell, &points);
         let pos: Vec<[f64; D]> = order.iter().map(|&o| points[o as usize]).collect();
         drop(points);
         let start_idx = order
@@ -292,26 +300,30 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         drop(order);
 
         let mut status = vec![UNVISITED; n];
+        // Cost-to-come of OPEN nodes, infinity for every other node (one load decides
+        // both "is open" and the bound used to skip the distance).
+        let mut open_cost = vec![f64::INFINITY; n];
         let mut cost = vec![f64::INFINITY; n];
         let mut parent = vec![NONE; n];
         let mut nb: Vec<(u32, u32)> = vec![(NONE, 0); n];
-        // Squared distance to the farthest of the k nearest neighbours of each node.
-        let mut kd2: Vec<f64> = vec![f64::INFINITY; n];
-        let mut arena: Vec<u32> = Vec::new();
-        let mut cand: Vec<u64> = Vec::new();
+        // Key of the farthest of the k nearest neighbours of each node (see neighbors).
+        let mut kth: Vec<u64> = vec![u64::MAX; n];
+        let mut arena: Vec<u32> = Vec::with_capacity(if cfg.nearest_k { n * k } else { 0 });
+        let mut cand = Scratch::default();
         let mut failed: FxHashSet<u64> = FxHashSet::default();
         let mut heap: BinaryHeap<HeapItem> = BinaryHeap::new();
         let mut new_open: Vec<u32> = Vec::new();
 
         let mut neighborhood = |i: usize,
+                                hint: f64,
                                 nb: &mut Vec<(u32, u32)>,
-                                kd2: &mut Vec<f64>,
+                                kth: &mut Vec<u64>,
                                 arena: &mut Vec<u32>,
                                 stats: &mut PlanStats| {
             if nb[i].0 == NONE {
                 let a = arena.len();
                 if cfg.nearest_k {
-                    kd2[i] = grid.knn(&pos, i, k, r_k, &mut cand, arena);
+                    kth[i] = grid.knn(i, k, hint, &mut cand, arena);
                 } else {
                     grid.within(&pos, i, radius, arena);
                 }
@@ -336,6 +348,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         };
         status[start_idx] = OPEN;
         cost[start_idx] = 0.0;
+        open_cost[start_idx] = 0.0;
         let mut z = start_idx;
         let mut iterations = 0u64;
         loop {
@@ -355,32 +368,38 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                     stats,
                 );
             }
-            if (!timed || iterations % 32 == 0) && termination.should_stop(iterations) {
+            if (!timed || iterations.is_multiple_of(32)) && termination.should_stop(iterations) {
                 return plan(PlanOutcome::Timeout, stats);
             }
             iterations += 1;
             stats.expanded += 1;
-            let (za, zb) = neighborhood(z, &mut nb, &mut kd2, &mut arena, &mut stats);
-            let pz = pos[z];
+            let (za, zb) = neighborhood(z, r_k, &mut nb, &mut kth, &mut arena, &mut stats);
+            // The first guess of a neighbour's k-nearest radius: z's own, a little larger.
+            let hint = if cfg.nearest_k {
+                Grid::<D>::key_distance(kth[z]) * 1.1
+            } else {
+                0.0
+            };
             for t in za..zb {
                 let x = arena[t as usize] as usize;
                 if status[x] != UNVISITED {
                     continue;
                 }
-                let (xa, xb) = neighborhood(x, &mut nb, &mut kd2, &mut arena, &mut stats);
-                let px = pos[x];
+                let (xa, xb) = neighborhood(x, hint, &mut nb, &mut kth, &mut arena, &mut stats);
                 // k-nearest neighbourhoods are not symmetric: as OMPL does, only connect x
                 // when z is also among the k nearest of x (mutual k-nearest), which is the
                 // paper's symmetric r-disc relation in k-nearest form.
-                if cfg.nearest_k && crate::space::squared_euclidean(&pz, &px) > kd2[x] {
+                if cfg.nearest_k && grid.key(x, z) > kth[x] {
                     continue;
                 }
+                let px = pos[x];
                 let mut best = f64::INFINITY;
                 let mut best_y = NONE;
-                for u in xa..xb {
-                    let y = arena[u as usize];
-                    if status[y as usize] == OPEN {
-                        let c = cost[y as usize] + self.space.distance(&pos[y as usize], &px);
+                for &y in &arena[xa as usize..xb as usize] {
+                    let oc = open_cost[y as usize];
+                    // Infinite for nodes that are not open; the edge only adds cost.
+                    if oc < best {
+                        let c = oc + self.space.distance(&pos[y as usize], &px);
                         if c < best {
                             best = c;
                             best_y = y;
@@ -409,6 +428,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             for &x in &new_open {
                 let x = x as usize;
                 status[x] = OPEN;
+                open_cost[x] = cost[x];
                 #[allow(clippy::cast_possible_truncation, reason = "n < 2^32")]
                 heap.push(HeapItem {
                     key: cost[x] + heuristic(&pos[x]),
@@ -417,6 +437,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             }
             new_open.clear();
             status[z] = CLOSED;
+            open_cost[z] = f64::INFINITY;
             match heap.pop() {
                 Some(item) => z = item.node as usize,
                 None => return plan(PlanOutcome::NoSolution, stats),

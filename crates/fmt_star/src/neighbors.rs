@@ -1,10 +1,21 @@
 //! Nearest-neighbour queries on a uniform grid over the sample set.
 //!
 //! The nodes are stored sorted by grid cell (row-major, axis 0 fastest), so the cells of
-//! one row of a query box are one contiguous index range: a k-nearest or radius query
-//! scans a few contiguous slices of the point array. k-nearest queries start with a radius
-//! estimated from the sample density and grow it until `k` points lie inside, which makes
-//! the answer exact (every point within the final radius was looked at).
+//! one row of a query ball are one contiguous index range: a query scans a few contiguous
+//! slices of the point arrays, and only the rows (and, per row, the cells) that meet the
+//! ball, not its bounding cube. Coordinates are kept a second time as `f32`, one array
+//! per axis, so that the squared distances of a row vectorise.
+//!
+//! **k-nearest order.** A neighbour's key is `(f32 squared distance bits) << 32 | index`;
+//! the `k` nearest are the `k` smallest keys (so distances equal to f32 precision are
+//! ordered by index, and the relation is exactly reproducible: [`Grid::key`] recomputes
+//! the same bits). A query starts with a radius guess and grows it until `k` points lie
+//! inside; every point within the final radius was looked at, so the answer is exact.
+
+#![allow(
+    clippy::needless_range_loop,
+    reason = "coordinate loops index several arrays at once"
+)]
 
 use std::ops::Range;
 
@@ -14,11 +25,43 @@ use crate::space::squared_euclidean;
 #[derive(Debug, Clone)]
 pub(crate) struct Grid<const D: usize> {
     lo: [f64; D],
+    cell: f64,
     inv_cell: f64,
     dims: [usize; D],
     strides: [usize; D],
     /// `start[c]..start[c + 1]` are the points of cell `c`.
     start: Vec<u32>,
+    /// The sorted points in `f32`.
+    pts: Vec<[f32; D]>,
+    /// Safety margin (metres) added to scanned radii, covering the `f32` rounding of the
+    /// coordinates.
+    margin: f64,
+}
+
+/// Outer-axis cells whose slab distances one query precomputes.
+const SLABS: usize = 16;
+
+/// Reusable buffers of [`Grid::knn`].
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    buf: Vec<u64>,
+}
+
+/// Squared distance in `f32`, summed in axis order (the one definition every key uses).
+#[inline]
+fn sq_dist_f32<const D: usize>(a: &[f32; D], b: &[f32; D]) -> f32 {
+    let mut s = 0.0f32;
+    for k in 0..D {
+        let d = a[k] - b[k];
+        s += d * d;
+    }
+    s
+}
+
+/// The ordering key of neighbour `j` at `f32` squared distance `d2`.
+#[inline]
+fn make_key(d2: f32, j: usize) -> u64 {
+    (u64::from(d2.to_bits()) << 32) | j as u64
 }
 
 impl<const D: usize> Grid<D> {
@@ -37,7 +80,8 @@ impl<const D: usize> Grid<D> {
         } else {
             1.0
         };
-        let extent: Vec<f64> = (0..D).map(|k| (hi[k] - lo[k]).max(1e-12)).collect();
+        let extent: [f64; D] = std::array::from_fn(|k| (hi[k] - lo[k]).max(1e-12));
+        #[allow(clippy::cast_precision_loss, reason = "small")]
         let max_cells = (4 * n + 64) as f64;
         loop {
             let cells: f64 = extent.iter().map(|e| (e / cell).ceil().max(1.0)).product();
@@ -60,13 +104,23 @@ impl<const D: usize> Grid<D> {
             strides[k] = total;
             total *= d;
         }
-        let grid = Self {
+        let scale = points
+            .iter()
+            .flat_map(|p| p.iter())
+            .chain(lo.iter())
+            .chain(hi.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut grid = Self {
             lo,
+            cell,
             inv_cell: 1.0 / cell,
             dims,
             strides,
-            start: vec![0; total + 1],
+            start: Vec::new(),
+            pts: Vec::new(),
+            margin: 1e-5 * scale + 1e-9,
         };
+        #[allow(clippy::cast_possible_truncation, reason = "cell count < 2^32")]
         let cell_of: Vec<u32> = points.iter().map(|p| grid.cell_index(p) as u32).collect();
         let mut start = vec![0u32; total + 1];
         for &c in &cell_of {
@@ -79,39 +133,67 @@ impl<const D: usize> Grid<D> {
         let mut order = vec![0u32; n];
         for (old, &c) in cell_of.iter().enumerate() {
             let slot = &mut fill[c as usize];
-            order[*slot as usize] = old as u32;
+            #[allow(clippy::cast_possible_truncation, reason = "n < 2^32")]
+            {
+                order[*slot as usize] = old as u32;
+            }
             *slot += 1;
         }
-        (Self { start, ..grid }, order)
+        #[allow(clippy::cast_possible_truncation, reason = "f32 copy for the scan")]
+        {
+            grid.pts = order
+                .iter()
+                .map(|&o| points[o as usize].map(|v| v as f32))
+                .collect();
+        }
+        grid.start = start;
+        (grid, order)
     }
 
     #[inline]
     fn coord(&self, x: f64, k: usize) -> usize {
-        let c = ((x - self.lo[k]) * self.inv_cell).floor();
-        if c <= 0.0 {
-            0
-        } else {
-            #[allow(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "positive, clamped below"
-            )]
-            let c = c as usize;
-            c.min(self.dims[k] - 1)
-        }
+        // A signed conversion is a single instruction (plus the saturation fix-up) where
+        // an unsigned one is several; the grid has far fewer than 2^31 cells per axis.
+        #[allow(
+            clippy::cast_possible_truncation,
+            reason = "saturating, clamped to the grid"
+        )]
+        let c = ((x - self.lo[k]) * self.inv_cell) as i32;
+        #[allow(
+            clippy::cast_sign_loss,
+            clippy::cast_possible_truncation,
+            clippy::cast_possible_wrap,
+            reason = "clamped to [0, dims)"
+        )]
+        let c = c.clamp(0, self.dims[k] as i32 - 1) as usize;
+        c
     }
 
     fn cell_index(&self, p: &[f64; D]) -> usize {
         (0..D).map(|k| self.coord(p[k], k) * self.strides[k]).sum()
     }
 
-    fn covers_all(&self, q: &[f64; D], r: f64) -> bool {
-        (0..D).all(|k| self.coord(q[k] - r, k) == 0 && self.coord(q[k] + r, k) == self.dims[k] - 1)
+    /// Squared distance from `x` to the slab of cell `i` along axis `k` (the first and
+    /// last cells extend to infinity, as points outside the bounds are clamped into them).
+    #[inline]
+    fn slab_d2(&self, x: f64, k: usize, i: usize) -> f64 {
+        #[allow(clippy::cast_precision_loss, reason = "small")]
+        let a = self.lo[k] + i as f64 * self.cell;
+        let b = a + self.cell;
+        let d = if i > 0 && x < a {
+            a - x
+        } else if i + 1 < self.dims[k] && x > b {
+            x - b
+        } else {
+            0.0
+        };
+        d * d
     }
 
-    /// Calls `f` with the point ranges of the cells meeting the cube `q ± r`; returns
-    /// whether that cube covered the whole grid.
-    #[inline]
+    /// Calls `f` with the point ranges of the cells meeting the ball `q`, `r` (row by row:
+    /// per row of axis 0 only the cells within the ball's chord). Returns whether the
+    /// ball's bounding cube covered the whole grid (every point was passed).
+    #[inline(always)]
     fn for_each_row(&self, q: &[f64; D], r: f64, mut f: impl FnMut(Range<usize>)) -> bool {
         let mut qlo = [0usize; D];
         let mut qhi = [0usize; D];
@@ -121,16 +203,47 @@ impl<const D: usize> Grid<D> {
             qhi[k] = self.coord(q[k] + r, k);
             all &= qlo[k] == 0 && qhi[k] == self.dims[k] - 1;
         }
+        let r2 = r * r;
+        if all {
+            f(0..self.start[self.start.len() - 1] as usize);
+            return true;
+        }
+        // Squared distances from q to the slabs of the outer axes' cells in range (the
+        // cube side is at most SLABS cells in practice; longer ranges compute on the fly).
+        let mut slab = [[0.0f64; SLABS]; D];
+        for k in 1..D {
+            for (s, i) in slab[k].iter_mut().zip(qlo[k]..=qhi[k]) {
+                *s = self.slab_d2(q[k], k, i);
+            }
+        }
+        let slab_of = |k: usize, i: usize| {
+            let o = i - qlo[k];
+            if o < SLABS {
+                slab[k][o]
+            } else {
+                self.slab_d2(q[k], k, i)
+            }
+        };
         let mut idx = qlo;
         loop {
-            let base: usize = (1..D).map(|k| idx[k] * self.strides[k]).sum();
-            let a = self.start[base + qlo[0]] as usize;
-            let b = self.start[base + qhi[0] + 1] as usize;
-            f(a..b);
+            let mut base = 0usize;
+            let mut d2 = 0.0;
+            for k in 1..D {
+                base += idx[k] * self.strides[k];
+                d2 += slab_of(k, idx[k]);
+            }
+            if d2 <= r2 {
+                let w = (r2 - d2).sqrt();
+                let a = self.start[base + self.coord(q[0] - w, 0)] as usize;
+                let b = self.start[base + self.coord(q[0] + w, 0) + 1] as usize;
+                if a < b {
+                    f(a..b);
+                }
+            }
             let mut k = 1;
             loop {
                 if k >= D {
-                    return all;
+                    return false;
                 }
                 idx[k] += 1;
                 if idx[k] <= qhi[k] {
@@ -142,73 +255,101 @@ impl<const D: usize> Grid<D> {
         }
     }
 
-    /// Appends to `out` the `k` points nearest to `points[i]` (excluding `i`; ties broken
-    /// by index), starting the search at radius `r0`. Returns the squared distance to the
-    /// farthest of them (0 if there is none).
-    ///
-    /// Candidates are keyed by `(f32 squared distance bits) << 32 | index`, so the
-    /// selection compares plain integers (distances that agree to f32 precision are
-    /// ordered by index).
+    /// The key of `j` as a neighbour of `i` (see the module doc); symmetric in the
+    /// distance bits.
+    #[inline]
+    pub(crate) fn key(&self, i: usize, j: usize) -> u64 {
+        make_key(sq_dist_f32(&self.pts[j], &self.pts[i]), j)
+    }
+
+    /// Appends to `out` the `k` points nearest to point `i` (excluding `i`; the `k`
+    /// smallest keys), starting the search at radius `r0`. Returns the largest of their
+    /// keys (0 if there is none).
     pub(crate) fn knn(
         &self,
-        points: &[[f64; D]],
         i: usize,
         k: usize,
         r0: f64,
-        cand: &mut Vec<u64>,
+        scratch: &mut Scratch,
         out: &mut Vec<u32>,
-    ) -> f64 {
-        let q = points[i];
-        let mut r = r0;
-        loop {
-            cand.clear();
-            // Once the query cube covers the grid, every point is a candidate.
-            let all = self.covers_all(&q, r);
-            let r2 = if all { f64::INFINITY } else { r * r };
-            self.for_each_row(&q, r, |range| {
-                for j in range {
-                    let d2 = squared_euclidean(&points[j], &q);
-                    if d2 <= r2 && j != i {
-                        #[allow(clippy::cast_possible_truncation, reason = "f32 ordering key")]
-                        let key = (u64::from((d2 as f32).to_bits()) << 32) | j as u64;
-                        cand.push(key);
-                    }
+    ) -> u64 {
+        let n = self.pts.len();
+        if k == 0 || n < 2 {
+            return 0;
+        }
+        // At most n - 1 points are kept, so a buffer of n keys never overflows.
+        if scratch.buf.len() < n {
+            scratch.buf.resize(n, 0);
+        }
+        let buf = &mut scratch.buf[..];
+        let qf = self.pts[i];
+        let q = qf.map(f64::from);
+        let mut r = if r0.is_finite() && r0 > 0.0 {
+            r0
+        } else {
+            self.cell
+        };
+        let m = loop {
+            #[allow(clippy::cast_possible_truncation, reason = "f32 comparison radius")]
+            let r2f = (r * r) as f32;
+            let mut m = 0usize;
+            let all = self.for_each_row(&q, r + self.margin, |range| {
+                let a = range.start;
+                for (t, p) in self.pts[range].iter().enumerate() {
+                    let d2 = sq_dist_f32(p, &qf);
+                    let j = a + t;
+                    // Branch-free compaction: the slot is overwritten unless kept.
+                    buf[m] = make_key(d2, j);
+                    m += usize::from(d2 <= r2f) & usize::from(j != i);
                 }
             });
-            if cand.len() >= k || all {
-                break;
+            if all {
+                // The cube covered the grid: keep every point (no radius filter).
+                let mut m = 0;
+                for j in (0..n).filter(|&j| j != i) {
+                    buf[m] = self.key(i, j);
+                    m += 1;
+                }
+                break m;
+            }
+            if m >= k {
+                break m;
             }
             #[allow(clippy::cast_precision_loss, reason = "small counts")]
-            let ratio = (k as f64 / cand.len().max(1) as f64).powf(1.0 / D as f64);
+            let ratio = (k as f64 / m.max(1) as f64).powf(1.0 / D as f64);
             r *= (ratio * 1.1).clamp(1.2, 4.0);
-        }
-        if cand.len() > k {
+        };
+        let mut cand = &mut buf[..m];
+        if m > k {
             cand.select_nth_unstable(k - 1);
-            cand.truncate(k);
+            cand = &mut cand[..k];
         }
         #[allow(
             clippy::cast_possible_truncation,
             reason = "low 32 bits hold the index"
         )]
         out.extend(cand.iter().map(|&c| c as u32));
-        // After the selection the farthest neighbour has the largest key.
-        cand.iter().max().map_or(0.0, |&c| {
-            #[allow(
-                clippy::cast_possible_truncation,
-                reason = "low 32 bits hold the index"
-            )]
-            let j = c as u32 as usize;
-            squared_euclidean(&points[j], &q)
-        })
+        cand.iter().copied().max().unwrap_or(0)
     }
 
-    /// Appends to `out` every point within distance `r` of `points[i]`, excluding `i`.
+    /// The distance of the farthest neighbour encoded in a key (as returned by
+    /// [`Grid::knn`]).
+    #[inline]
+    pub(crate) fn key_distance(key: u64) -> f64 {
+        #[allow(clippy::cast_possible_truncation, reason = "high 32 bits hold the f32")]
+        let bits = (key >> 32) as u32;
+        f64::from(f32::from_bits(bits)).sqrt()
+    }
+
+    /// Appends to `out` every point within distance `r` of `points[i]` (exact, in `f64`),
+    /// excluding `i`. `points` are the sorted points the grid was built on.
     pub(crate) fn within(&self, points: &[[f64; D]], i: usize, r: f64, out: &mut Vec<u32>) {
         let q = points[i];
         let r2 = r * r;
-        self.for_each_row(&q, r, |range| {
+        self.for_each_row(&q, r + self.margin, |range| {
             for j in range {
                 if j != i && squared_euclidean(&points[j], &q) <= r2 {
+                    #[allow(clippy::cast_possible_truncation, reason = "n < 2^32")]
                     out.push(j as u32);
                 }
             }
@@ -221,27 +362,47 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Brute force over all points with the same key definition (f32 squared distance of
+    /// the f32 coordinates, ties by index).
     fn brute_knn<const D: usize>(pts: &[[f64; D]], i: usize, k: usize) -> Vec<u32> {
-        let mut v: Vec<(f64, u32)> = (0..pts.len())
+        let f = |p: &[f64; D]| p.map(|v| v as f32);
+        let q = f(&pts[i]);
+        let mut v: Vec<u64> = (0..pts.len())
             .filter(|&j| j != i)
-            .map(|j| (squared_euclidean(&pts[i], &pts[j]), j as u32))
+            .map(|j| {
+                let p = f(&pts[j]);
+                let mut d2 = 0.0f32;
+                for a in 0..D {
+                    let d = p[a] - q[a];
+                    d2 += d * d;
+                }
+                make_key(d2, j)
+            })
             .collect();
-        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        v.sort_unstable();
         v.truncate(k);
-        let mut out: Vec<u32> = v.into_iter().map(|x| x.1).collect();
+        let mut out: Vec<u32> = v.into_iter().map(|x| x as u32).collect();
         out.sort_unstable();
         out
     }
 
-    fn check<const D: usize>(raw: &[[f64; D]], k: usize, cell: f64, r0: f64) {
-        let (grid, order) = Grid::build([0.0; D], [1.0; D], cell, raw);
+    fn check<const D: usize>(raw: &[[f64; D]], k: usize, cell: f64, r0: f64, lo: f64, hi: f64) {
+        let (grid, order) = Grid::build([lo; D], [hi; D], cell, raw);
         let pts: Vec<[f64; D]> = order.iter().map(|&o| raw[o as usize]).collect();
-        let mut cand = Vec::new();
+        let mut cand = Scratch::default();
         for i in 0..pts.len() {
             let mut out = Vec::new();
-            grid.knn(&pts, i, k, r0, &mut cand, &mut out);
+            let kth = grid.knn(i, k, r0, &mut cand, &mut out);
             out.sort_unstable();
-            assert_eq!(out, brute_knn(&pts, i, k), "point {i}");
+            let want = brute_knn(&pts, i, k);
+            assert_eq!(out, want, "point {i}");
+            // Membership by key agrees with the list.
+            for j in 0..pts.len() {
+                if j != i {
+                    let member = grid.key(i, j) <= kth;
+                    assert_eq!(member, want.binary_search(&(j as u32)).is_ok(), "{i} {j}");
+                }
+            }
             let mut w = Vec::new();
             grid.within(&pts, i, 0.2, &mut w);
             w.sort_unstable();
@@ -254,17 +415,42 @@ mod tests {
         }
     }
 
+    #[test]
+    fn points_outside_the_bounds_are_found() {
+        let pts = [
+            [-0.5, 0.5],
+            [0.05, 0.5],
+            [1.6, 0.5],
+            [0.95, 0.5],
+            [0.5, 0.5],
+        ];
+        check(&pts, 2, 0.1, 0.05, 0.0, 1.0);
+        check(&pts, 4, 0.1, 0.05, 0.0, 1.0);
+        check(&pts, 9, 0.1, 0.05, 0.0, 1.0);
+    }
+
+    #[test]
+    fn duplicate_points_are_ordered_by_index() {
+        let pts = [[0.3, 0.3]; 6];
+        check(&pts, 3, 0.1, 0.01, 0.0, 1.0);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]
         fn knn_matches_brute_force_2d(pts in prop::collection::vec(prop::array::uniform2(0.0..1.0f64), 1..120),
                                       k in 1usize..20, cell in 0.01..0.6f64, r0 in 0.001..0.5f64) {
-            check(&pts, k, cell, r0);
+            check(&pts, k, cell, r0, 0.0, 1.0);
         }
         #[test]
         fn knn_matches_brute_force_3d(pts in prop::collection::vec(prop::array::uniform3(0.0..1.0f64), 1..80),
                                       k in 1usize..20, cell in 0.01..0.6f64, r0 in 0.001..0.5f64) {
-            check(&pts, k, cell, r0);
+            check(&pts, k, cell, r0, 0.0, 1.0);
+        }
+        #[test]
+        fn knn_matches_brute_force_far_from_origin(pts in prop::collection::vec(prop::array::uniform2(100.0..101.0f64), 1..80),
+                                      k in 1usize..12, cell in 0.01..0.6f64, r0 in 0.001..0.5f64) {
+            check(&pts, k, cell, r0, 100.0, 101.0);
         }
     }
 }
