@@ -58,7 +58,7 @@ fn difference<A: Clone + Ord + Display>(
     let fa = formula::intern(&mut store, a, false, atoms);
     let nb = formula::intern(&mut store, b, true, atoms);
     let root = store.and2(fa, nb);
-    Tgba::build(atoms.to_vec(), store, root).accepted_lasso()
+    Tgba::build(atoms.to_vec(), store, root, false).accepted_lasso()
 }
 
 /// Decides whether `a` and `b` are language-equivalent over infinite words; when they

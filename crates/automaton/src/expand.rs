@@ -468,6 +468,15 @@ pub(crate) fn negate(store: &mut Store, f: Fid) -> Fid {
     }
 }
 
+/// The number of eventualities of `root` (its acceptance sets): they come first in the
+/// promise variables of an [`Expander`] whose first root is `root`.
+pub(crate) fn eventuality_count(store: &Store, root: Fid) -> usize {
+    let mut seen = rustc_hash::FxHashSet::default();
+    let (mut leaves, mut eventualities) = (Vec::new(), Vec::new());
+    collect(store, root, &mut seen, &mut leaves, &mut eventualities);
+    eventualities.len()
+}
+
 /// Collects the non-boolean subformulas (obligation leaves) in DFS order and the
 /// eventualities (`F`, `U`, `M`).
 fn collect(

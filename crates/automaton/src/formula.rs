@@ -167,10 +167,11 @@ impl Store {
         rest.dedup();
         // Complementary literals.
         for w in rest.windows(2) {
-            if let (Node::Lit(a, pa), Node::Lit(b, pb)) = (self.node(w[0]), self.node(w[1])) {
-                if a == b && pa != pb {
-                    return zero;
-                }
+            if let (Node::Lit(a, pa), Node::Lit(b, pb)) = (self.node(w[0]), self.node(w[1]))
+                && a == b
+                && pa != pb
+            {
+                return zero;
             }
         }
         match rest.len() {
@@ -399,6 +400,19 @@ impl Store {
         }
     }
 
+    /// Whether `f` is a syntactic obligation: a positive boolean combination (under `X`)
+    /// of syntactic safety and co-safety formulas.
+    pub(crate) fn is_obligation(&self, f: Fid) -> bool {
+        if self.is_safety(f) || self.is_cosafe(f) {
+            return true;
+        }
+        match self.node(f) {
+            Node::And(cs) | Node::Or(cs) => cs.iter().all(|&c| self.is_obligation(c)),
+            Node::Next(a) => self.is_obligation(*a),
+            _ => false,
+        }
+    }
+
     /// Whether `f` is propositional (no temporal operator).
     pub(crate) fn is_propositional(&self, f: Fid) -> bool {
         match self.node(f) {
@@ -525,11 +539,11 @@ pub(crate) fn appearance_order<A: Ord>(f: &limp_ltl::Formula<A>, atoms: &[A]) ->
         match f {
             limp_ltl::Formula::Bool(_) => {}
             limp_ltl::Formula::Atom(a) => {
-                if let Ok(i) = atoms.binary_search(a) {
-                    if !seen[i] {
-                        seen[i] = true;
-                        out.push(i);
-                    }
+                if let Ok(i) = atoms.binary_search(a)
+                    && !seen[i]
+                {
+                    seen[i] = true;
+                    out.push(i);
                 }
             }
             limp_ltl::Formula::Unary(_, x) => walk(x, atoms, seen, out),

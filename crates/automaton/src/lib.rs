@@ -45,6 +45,7 @@ mod formula;
 mod guard;
 pub mod paths;
 pub mod print;
+mod reduce;
 pub mod subgoal;
 pub mod task;
 pub mod tgba;

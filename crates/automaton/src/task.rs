@@ -604,7 +604,7 @@ struct Minimal {
 /// the splitter are touched, so the large unions of guards that a Moore round builds
 /// for coarse classes are never formed.
 fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
-    let class = hopcroft(exp, raw);
+    let class = hopcroft(&mut exp.bdd, &raw.accepting, &raw.edges, &mut raw.lits);
     let count = class.iter().copied().max().map_or(0, |m| m + 1);
     let n = raw.residual.len();
     let mut rep = vec![usize::MAX; count];
@@ -691,13 +691,19 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
     m
 }
 
-/// The coarsest stable partition of the raw states (see [`minimize`]): a class id per
-/// state, classes numbered from 0.
-fn hopcroft(exp: &mut Expander, raw: &mut Raw) -> Vec<usize> {
-    let n = raw.residual.len();
+/// The coarsest stable partition of a complete deterministic automaton (see
+/// [`minimize`]): a class id per state, classes numbered from 0. `edges[q]` lists
+/// `(guard, target)` with distinct targets and guards partitioning the letters.
+pub(crate) fn hopcroft(
+    bdd: &mut crate::bdd::Bdd,
+    accepting: &[bool],
+    edges: &[Vec<(Gd, usize)>],
+    lits: &mut GuardArena,
+) -> Vec<usize> {
+    let n = accepting.len();
     // Predecessor edges, compressed rows.
     let mut start = vec![0usize; n + 1];
-    for es in &raw.edges {
+    for es in edges {
         for &(_, t) in es {
             start[t + 1] += 1;
         }
@@ -707,7 +713,7 @@ fn hopcroft(exp: &mut Expander, raw: &mut Raw) -> Vec<usize> {
     }
     let mut fill = start.clone();
     let mut preds: Vec<(u32, Gd)> = vec![(0, Gd::Bdd(FALSE)); start[n]];
-    for (q, es) in raw.edges.iter().enumerate() {
+    for (q, es) in edges.iter().enumerate() {
         let qq = u32::try_from(q).expect("invariant: fewer than 2^32 states");
         for &(g, t) in es {
             preds[fill[t]] = (qq, g);
@@ -718,7 +724,7 @@ fn hopcroft(exp: &mut Expander, raw: &mut Raw) -> Vec<usize> {
     let mut block = vec![0usize; n];
     let mut members: Vec<Vec<usize>> = Vec::new();
     let mut pos = vec![0usize; n];
-    let (acc, rej): (Vec<usize>, Vec<usize>) = (0..n).partition(|&q| raw.accepting[q]);
+    let (acc, rej): (Vec<usize>, Vec<usize>) = (0..n).partition(|&q| accepting[q]);
     for part in [acc, rej] {
         if part.is_empty() {
             continue;
@@ -754,12 +760,12 @@ fn hopcroft(exp: &mut Expander, raw: &mut Raw) -> Vec<usize> {
                         touched.push(q);
                         g
                     }
-                    Some(old) => raw.lits.or(&mut exp.bdd, old, g),
+                    Some(old) => lits.or(bdd, old, g),
                 });
             }
         }
         {
-            let lits = &raw.lits;
+            let lits = &*lits;
             let key = |q: usize| into[q].expect("invariant: touched");
             touched.sort_unstable_by(|&x, &y| {
                 block[x]
@@ -781,8 +787,7 @@ fn hopcroft(exp: &mut Expander, raw: &mut Raw) -> Vec<usize> {
                 let gk = into[touched[k]].expect("invariant: touched");
                 let mut l = k + 1;
                 while l < j
-                    && raw
-                        .lits
+                    && lits
                         .cmp(into[touched[l]].expect("invariant: touched"), gk)
                         .is_eq()
                 {

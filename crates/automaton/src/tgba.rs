@@ -21,6 +21,7 @@ use crate::bdd::{FALSE, Ref};
 use crate::expand::Expander;
 use crate::formula::{self, Fid, Store};
 use crate::guard::{Guard, Letter};
+use crate::reduce;
 use limp_ltl::Formula;
 use limp_ltl::semantics::Lasso;
 use rustc_hash::FxHashMap;
@@ -66,89 +67,117 @@ impl<A: Clone + Ord + Display> Tgba<A> {
         let atoms = formula::alphabet(&[f]);
         let mut store = Store::new();
         let root = formula::intern(&mut store, f, false, &atoms);
-        Self::build(atoms, store, root)
+        Self::build(atoms, store, root, true)
     }
 
-    pub(crate) fn build(atoms: Vec<A>, store: Store, root: Fid) -> Self {
+    /// Translates `root`; `reduce` runs the post-processing of module `reduce`
+    /// (simulation, WDBA minimisation), which an emptiness check does not need.
+    pub(crate) fn build(atoms: Vec<A>, mut store: Store, root: Fid, reduce: bool) -> Self {
         let n_atoms = u32::try_from(atoms.len()).expect("invariant: fewer than 2^32 atoms");
         let name = |i: u32| atoms[i as usize].to_string();
         let text = store.to_text(root, &name);
-        let mut exp = Expander::new(store, &[root], n_atoms, true);
-        let acceptance: Vec<String> = exp
-            .promises
+        let k = crate::expand::eventuality_count(&store, root);
+        // The negation shares the expander (and so the BDD manager) for the WDBA check.
+        let neg = reduce.then(|| crate::expand::negate(&mut store, root));
+        let roots: Vec<Fid> = std::iter::once(root).chain(neg).collect();
+        let mut exp = Expander::new(store, &roots, n_atoms, true);
+        let mut acceptance: Vec<String> = exp.promises[..k]
             .iter()
             .map(|&p| exp.store.to_text(p, &name))
             .collect();
-        let k = acceptance.len();
-        let init = exp.lift(root);
-        // States are identified by their expansion `T`: two obligation sets with the
-        // same expansion have the same transitions (e.g. `G F a` and `F a & G F a`).
-        let mut index: FxHashMap<Ref, usize> = FxHashMap::default();
-        let mut residuals = vec![init];
-        let t0 = exp.compose(init);
-        index.insert(t0, 0);
-        let mut raw_edges: Vec<Vec<(Ref, Vec<usize>, usize)>> = Vec::new();
-        let mut q = 0;
-        while q < residuals.len() {
-            let s = residuals[q];
-            let t = exp.compose(s);
-            let by_letter = exp.split(t, n_atoms);
-            // (target, marks) -> guard
-            let mut merged: FxHashMap<(usize, Vec<usize>), Ref> = FxHashMap::default();
-            for &(ag, rest) in by_letter.iter() {
-                let by_promise = exp.split(rest, exp.next_base);
-                for &(pg, succ) in by_promise.iter() {
-                    if succ == FALSE {
-                        continue;
-                    }
-                    let promise_cubes = exp.bdd.isop(pg);
-                    // A disjunctive successor becomes one nondeterministic edge per
-                    // prime implicant: TGBA states are conjunctions of obligations.
-                    for conj in exp.bdd.isop(succ) {
-                        let state = exp.bdd.cube(&conj);
-                        let next = residuals.len();
-                        let key = exp.compose(state);
-                        let target = *index.entry(key).or_insert(next);
-                        if target == next {
-                            residuals.push(state);
-                        }
-                        for cube in &promise_cubes {
-                            let promised: BTreeSet<usize> = cube
-                                .iter()
-                                .filter(|&&(_, pos)| pos)
-                                .map(|&(v, _)| (v - exp.promise_base) as usize)
-                                .collect();
-                            let marks: Vec<usize> =
-                                (0..k).filter(|m| !promised.contains(m)).collect();
-                            let g = merged.entry((target, marks)).or_insert(FALSE);
-                            *g = exp.bdd.or(*g, ag);
+        let (residuals, raw_edges) = tableau(&mut exp, root, k);
+        let (reps, raw_edges) = bisimulation_quotient(&mut exp.bdd, &raw_edges);
+        let residuals: Vec<Ref> = reps.iter().map(|&q| residuals[q]).collect();
+        let k_total = exp.promise_count();
+        let states: Vec<TgbaState> = if reduce && k_total < 64 {
+            let mut aut = to_aut(&raw_edges, k);
+            aut.prune();
+            let mut aut = reduce::simulate(&mut exp.bdd, &aut);
+            let again = reduce::simulate(&mut exp.bdd, &aut);
+            if again.len() < aut.len() {
+                aut = again;
+            }
+            let trusted = exp.store.is_obligation(root);
+            if aut.len() > 1 {
+                let limit = 4 * aut.len() + 16;
+                if let Some(dba) = reduce::wdba(&mut exp.bdd, &aut, limit) {
+                    let mut w = dba.to_aut(false);
+                    w.prune();
+                    if w.len() < aut.len() || (w.len() == aut.len() && trusted) {
+                        let ok = trusted
+                            || neg.is_some_and(|nf| {
+                                let (_, neg_edges) = tableau(&mut exp, nf, k_total);
+                                let mut a_neg = to_aut(&neg_edges, k_total);
+                                a_neg.prune();
+                                let full = dba.to_aut(false);
+                                let complement = dba.to_aut(true);
+                                !reduce::product_nonempty(&mut exp.bdd, &full, &a_neg)
+                                    && !reduce::product_nonempty(&mut exp.bdd, &aut, &complement)
+                            });
+                        if ok {
+                            aut = w;
+                            acceptance = vec!["WDBA".to_string()];
                         }
                     }
                 }
             }
-            raw_edges.push(undominated(&mut exp.bdd, merged.into_iter().collect()));
-            q += 1;
-        }
-        let (reps, raw_edges) = bisimulation_quotient(&mut exp.bdd, &raw_edges);
-        let residuals: Vec<Ref> = reps.iter().map(|&q| residuals[q]).collect();
-        let states: Vec<TgbaState> = residuals
-            .iter()
-            .zip(&raw_edges)
-            .map(|(&r, edges)| {
-                let rf = exp.state_formula(r);
-                TgbaState {
-                    label: exp.store.to_text(rf, &name),
-                    edges: edges
+            let mut labels: FxHashMap<usize, String> = FxHashMap::default();
+            (0..aut.len())
+                .map(|q| {
+                    let parts: Vec<String> = aut.origin[q]
                         .iter()
-                        .map(|(g, marks, t)| Edge {
-                            target: *t,
-                            guard: Guard::from_bdd(&mut exp.bdd, *g),
-                            marks: marks.clone(),
+                        .map(|&o| {
+                            labels
+                                .entry(o)
+                                .or_insert_with(|| {
+                                    let rf = exp.state_formula(residuals[o]);
+                                    exp.store.to_text(rf, &name)
+                                })
+                                .clone()
                         })
-                        .collect(),
-                }
-            })
-            .collect();
+                        .collect();
+                    let label = match parts.len() {
+                        0 => "false".to_string(),
+                        1 => parts[0].clone(),
+                        _ => parts
+                            .iter()
+                            .map(|p| format!("({p})"))
+                            .collect::<Vec<_>>()
+                            .join(" | "),
+                    };
+                    TgbaState {
+                        label,
+                        edges: aut.edges[q]
+                            .iter()
+                            .map(|e| Edge {
+                                target: e.t,
+                                guard: Guard::from_bdd(&mut exp.bdd, e.g),
+                                marks: (0..aut.k).filter(|&m| e.m >> m & 1 == 1).collect(),
+                            })
+                            .collect(),
+                    }
+                })
+                .collect()
+        } else {
+            residuals
+                .iter()
+                .zip(&raw_edges)
+                .map(|(&r, edges)| {
+                    let rf = exp.state_formula(r);
+                    TgbaState {
+                        label: exp.store.to_text(rf, &name),
+                        edges: edges
+                            .iter()
+                            .map(|(g, marks, t)| Edge {
+                                target: *t,
+                                guard: Guard::from_bdd(&mut exp.bdd, *g),
+                                marks: marks.clone(),
+                            })
+                            .collect(),
+                    }
+                })
+                .collect()
+        };
         let mut tgba = Self {
             atoms,
             formula: text,
@@ -158,6 +187,84 @@ impl<A: Clone + Ord + Display> Tgba<A> {
         };
         tgba.remove_useless();
         tgba
+    }
+}
+
+/// Edge lists `(guard, marks, target)` per state.
+type RawEdges = Vec<Vec<(Ref, Vec<usize>, usize)>>;
+
+/// The tableau of `root` (see the module docs): the state BDDs and their edges, with
+/// marks over the first `k` eventualities.
+fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
+    let n_atoms = exp.n_atoms;
+    let init = exp.lift(root);
+    // States are identified by their expansion `T`: two obligation sets with the
+    // same expansion have the same transitions (e.g. `G F a` and `F a & G F a`).
+    let mut index: FxHashMap<Ref, usize> = FxHashMap::default();
+    let mut residuals = vec![init];
+    let t0 = exp.compose(init);
+    index.insert(t0, 0);
+    let mut raw_edges: RawEdges = Vec::new();
+    let mut q = 0;
+    while q < residuals.len() {
+        let s = residuals[q];
+        let t = exp.compose(s);
+        let by_letter = exp.split(t, n_atoms);
+        // (target, marks) -> guard
+        let mut merged: FxHashMap<(usize, Vec<usize>), Ref> = FxHashMap::default();
+        for &(ag, rest) in by_letter.iter() {
+            let by_promise = exp.split(rest, exp.next_base);
+            for &(pg, succ) in by_promise.iter() {
+                if succ == FALSE {
+                    continue;
+                }
+                let promise_cubes = exp.bdd.isop(pg);
+                // A disjunctive successor becomes one nondeterministic edge per
+                // prime implicant: TGBA states are conjunctions of obligations.
+                for conj in exp.bdd.isop(succ) {
+                    let state = exp.bdd.cube(&conj);
+                    let next = residuals.len();
+                    let key = exp.compose(state);
+                    let target = *index.entry(key).or_insert(next);
+                    if target == next {
+                        residuals.push(state);
+                    }
+                    for cube in &promise_cubes {
+                        let promised: BTreeSet<usize> = cube
+                            .iter()
+                            .filter(|&&(_, pos)| pos)
+                            .map(|&(v, _)| (v - exp.promise_base) as usize)
+                            .collect();
+                        let marks: Vec<usize> = (0..k).filter(|m| !promised.contains(m)).collect();
+                        let g = merged.entry((target, marks)).or_insert(FALSE);
+                        *g = exp.bdd.or(*g, ag);
+                    }
+                }
+            }
+        }
+        raw_edges.push(undominated(&mut exp.bdd, merged.into_iter().collect()));
+        q += 1;
+    }
+    (residuals, raw_edges)
+}
+
+/// The post-processing form of a tableau (marks as bit sets, `k < 64`).
+fn to_aut(edges: &RawEdges, k: usize) -> reduce::Aut {
+    reduce::Aut {
+        k,
+        edges: edges
+            .iter()
+            .map(|es| {
+                es.iter()
+                    .map(|(g, marks, t)| reduce::AEdge {
+                        g: *g,
+                        m: marks.iter().fold(0, |m, &i| m | 1 << i),
+                        t: *t,
+                    })
+                    .collect()
+            })
+            .collect(),
+        origin: (0..edges.len()).map(|i| vec![i]).collect(),
     }
 }
 
