@@ -1,0 +1,716 @@
+//! Post-processing of TGBAs, as in Spot's `postprocessor`: useless-SCC removal,
+//! direct-simulation reduction, and WDBA minimisation for obligation languages.
+//!
+//! All work happens on [`Aut`], a TGBA whose guards are BDDs of one manager and whose
+//! acceptance marks are bit sets (at most 64 sets).
+//!
+//! * **Direct simulation** (Dill/Hu/Wong-Toi; Etessami & Holzmann; Somenzi & Bloem):
+//!   `q` simulates `p` when every edge `p -(g, M)-> p'` is matched, letter by letter, by
+//!   edges `q -(h, N)-> q'` with `M ⊆ N` and `q'` simulating `p'`. Mutually similar
+//!   states are merged (the quotient keeps the union of their edges), then the letters
+//!   of an edge are dropped where a strictly better brother (more marks, or a target
+//!   that simulates its target) also reads them ("little brothers"). Both preserve the
+//!   language for direct simulation.
+//! * **WDBA minimisation** (Dax, Eisinger & Klaedtke 2007; Löding 2001): the powerset
+//!   construction on the TGBA gives a deterministic automaton; each of its SCCs is
+//!   labelled accepting iff one lasso word looping in it is accepted by the TGBA (for an
+//!   obligation language all loops of an SCC agree). Löding's colouring makes the
+//!   acceptance of transient states canonical, and DFA minimisation (Hopcroft) then
+//!   yields the minimal weak deterministic Büchi automaton.
+//! * **Emptiness of products**, used to check a WDBA against the formula when the
+//!   formula is not a syntactic obligation: `L(W) = L(φ)` iff `W × A(¬φ)` and
+//!   `A(φ) × W̄` are empty, `W̄` being `W` with accepting and rejecting SCCs swapped.
+
+use crate::bdd::{Bdd, FALSE, Ref, TRUE};
+use crate::guard::{Gd, GuardArena, Letter};
+use rustc_hash::FxHashMap;
+use std::collections::VecDeque;
+
+/// Acceptance marks as a bit set.
+pub(crate) type Marks = u64;
+
+/// One edge of an [`Aut`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct AEdge {
+    /// The letters (a non-false BDD over the atoms).
+    pub(crate) g: Ref,
+    /// The acceptance sets.
+    pub(crate) m: Marks,
+    /// The target state.
+    pub(crate) t: usize,
+}
+
+/// A TGBA under post-processing; state 0 is initial.
+#[derive(Debug, Clone)]
+pub(crate) struct Aut {
+    /// Number of acceptance sets (at most 64).
+    pub(crate) k: usize,
+    /// Outgoing edges per state.
+    pub(crate) edges: Vec<Vec<AEdge>>,
+    /// Per state, the tableau states it stands for (a disjunction; for labels).
+    pub(crate) origin: Vec<Vec<usize>>,
+}
+
+/// Largest automaton the quadratic simulation is run on.
+const SIMULATION_LIMIT: usize = 400;
+
+impl Aut {
+    /// Number of states.
+    pub(crate) fn len(&self) -> usize {
+        self.edges.len()
+    }
+
+    fn all_marks(&self) -> Marks {
+        if self.k == 0 {
+            0
+        } else {
+            u64::MAX >> (64 - self.k)
+        }
+    }
+
+    fn adjacency(&self) -> Vec<Vec<usize>> {
+        self.edges
+            .iter()
+            .map(|es| es.iter().map(|e| e.t).collect())
+            .collect()
+    }
+
+    /// Whether each SCC (by `comp`) has an internal edge and carries every mark.
+    fn accepting_sccs(&self, comp: &[usize]) -> Vec<bool> {
+        let count = comp.iter().copied().max().map_or(0, |m| m + 1);
+        let mut seen: Vec<Option<Marks>> = vec![None; count];
+        for (u, es) in self.edges.iter().enumerate() {
+            for e in es {
+                if comp[e.t] == comp[u] {
+                    let s = seen[comp[u]].get_or_insert(0);
+                    *s |= e.m;
+                }
+            }
+        }
+        let all = self.all_marks();
+        seen.into_iter()
+            .map(|s| s.is_some_and(|s| s & all == all))
+            .collect()
+    }
+
+    /// Removes states that cannot reach an accepting SCC or are unreachable, clears
+    /// marks on edges between SCCs, and renumbers breadth first from state 0.
+    pub(crate) fn prune(&mut self) {
+        let n = self.len();
+        if n == 0 {
+            return;
+        }
+        let comp = tarjan(&self.adjacency());
+        let accepting = self.accepting_sccs(&comp);
+        let mut rev = vec![Vec::new(); n];
+        for (u, es) in self.edges.iter().enumerate() {
+            for e in es {
+                rev[e.t].push(u);
+            }
+        }
+        let mut useful = vec![false; n];
+        let mut stack: Vec<usize> = (0..n).filter(|&v| accepting[comp[v]]).collect();
+        for &v in &stack {
+            useful[v] = true;
+        }
+        while let Some(v) = stack.pop() {
+            for &u in &rev[v] {
+                if !useful[u] {
+                    useful[u] = true;
+                    stack.push(u);
+                }
+            }
+        }
+        if !useful[0] {
+            self.edges = vec![Vec::new()];
+            self.origin = vec![self.origin[0].clone()];
+            return;
+        }
+        let mut new_id = vec![usize::MAX; n];
+        let mut order = vec![0];
+        new_id[0] = 0;
+        let mut i = 0;
+        while i < order.len() {
+            let u = order[i];
+            for e in &self.edges[u] {
+                if useful[e.t] && new_id[e.t] == usize::MAX {
+                    new_id[e.t] = order.len();
+                    order.push(e.t);
+                }
+            }
+            i += 1;
+        }
+        let edges = order
+            .iter()
+            .map(|&u| {
+                self.edges[u]
+                    .iter()
+                    .filter(|e| useful[e.t])
+                    .map(|e| AEdge {
+                        g: e.g,
+                        m: if comp[u] == comp[e.t] { e.m } else { 0 },
+                        t: new_id[e.t],
+                    })
+                    .collect()
+            })
+            .collect();
+        self.origin = order.iter().map(|&u| self.origin[u].clone()).collect();
+        self.edges = edges;
+    }
+
+    /// Merges edges with the same target and marks.
+    fn merge_parallel(bdd: &mut Bdd, es: &mut Vec<AEdge>) {
+        es.sort_unstable_by_key(|e| (e.t, e.m));
+        let mut out: Vec<AEdge> = Vec::with_capacity(es.len());
+        for &e in es.iter() {
+            match out.last_mut() {
+                Some(last) if last.t == e.t && last.m == e.m => last.g = bdd.or(last.g, e.g),
+                _ => out.push(e),
+            }
+        }
+        *es = out;
+    }
+}
+
+/// Tarjan's SCC algorithm (iterative) on an adjacency list; components are numbered
+/// in completion order, so every edge goes to a component with a number `<=` its own.
+pub(crate) fn tarjan(adj: &[Vec<usize>]) -> Vec<usize> {
+    let n = adj.len();
+    let mut index = vec![usize::MAX; n];
+    let mut low = vec![0; n];
+    let mut on_stack = vec![false; n];
+    let mut stack = Vec::new();
+    let mut comp = vec![usize::MAX; n];
+    let mut next_index = 0;
+    let mut next_comp = 0;
+    for root in 0..n {
+        if index[root] != usize::MAX {
+            continue;
+        }
+        let mut call: Vec<(usize, usize)> = vec![(root, 0)];
+        index[root] = next_index;
+        low[root] = next_index;
+        next_index += 1;
+        stack.push(root);
+        on_stack[root] = true;
+        while let Some(&mut (v, ref mut k)) = call.last_mut() {
+            if *k < adj[v].len() {
+                let w = adj[v][*k];
+                *k += 1;
+                if index[w] == usize::MAX {
+                    index[w] = next_index;
+                    low[w] = next_index;
+                    next_index += 1;
+                    stack.push(w);
+                    on_stack[w] = true;
+                    call.push((w, 0));
+                } else if on_stack[w] {
+                    low[v] = low[v].min(index[w]);
+                }
+            } else {
+                call.pop();
+                if let Some(&(parent, _)) = call.last() {
+                    low[parent] = low[parent].min(low[v]);
+                }
+                if low[v] == index[v] {
+                    while let Some(w) = stack.pop() {
+                        on_stack[w] = false;
+                        comp[w] = next_comp;
+                        if w == v {
+                            break;
+                        }
+                    }
+                    next_comp += 1;
+                }
+            }
+        }
+    }
+    comp
+}
+
+/// The maximal direct simulation: `sim[p][q]` iff `q` simulates `p`.
+fn direct_simulation(bdd: &mut Bdd, aut: &Aut) -> Vec<Vec<bool>> {
+    let n = aut.len();
+    let mut sim = vec![vec![true; n]; n];
+    loop {
+        let mut changed = false;
+        for p in 0..n {
+            for q in 0..n {
+                if p == q || !sim[p][q] {
+                    continue;
+                }
+                let ok = aut.edges[p].iter().all(|e| {
+                    let mut cover = FALSE;
+                    for f in &aut.edges[q] {
+                        if e.m & !f.m == 0 && sim[e.t][f.t] {
+                            cover = bdd.or(cover, f.g);
+                            if cover == TRUE {
+                                break;
+                            }
+                        }
+                    }
+                    bdd.implies(e.g, cover)
+                });
+                if !ok {
+                    sim[p][q] = false;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return sim;
+        }
+    }
+}
+
+/// Direct-simulation reduction (see the module docs); the result is pruned.
+pub(crate) fn simulate(bdd: &mut Bdd, aut: &Aut) -> Aut {
+    let n = aut.len();
+    if n <= 1 || n > SIMULATION_LIMIT {
+        return aut.clone();
+    }
+    let sim = direct_simulation(bdd, aut);
+    let mut class = vec![usize::MAX; n];
+    let mut reps = Vec::new();
+    for p in 0..n {
+        if class[p] != usize::MAX {
+            continue;
+        }
+        class[p] = reps.len();
+        for q in p + 1..n {
+            if class[q] == usize::MAX && sim[p][q] && sim[q][p] {
+                class[q] = reps.len();
+            }
+        }
+        reps.push(p);
+    }
+    let count = reps.len();
+    let le = |c: usize, d: usize| c == d || sim[reps[c]][reps[d]];
+    let mut edges: Vec<Vec<AEdge>> = vec![Vec::new(); count];
+    let mut origin: Vec<Vec<usize>> = vec![Vec::new(); count];
+    for p in 0..n {
+        let c = class[p];
+        edges[c].extend(aut.edges[p].iter().map(|e| AEdge {
+            g: e.g,
+            m: e.m,
+            t: class[e.t],
+        }));
+        if p == reps[c] {
+            origin[c].clone_from(&aut.origin[p]);
+        }
+    }
+    for es in &mut edges {
+        Aut::merge_parallel(bdd, es);
+        // Little brothers: drop letters read by a strictly better edge.
+        let old = es.clone();
+        let mut kept = Vec::with_capacity(old.len());
+        for (i, e) in old.iter().enumerate() {
+            let mut dom = FALSE;
+            for (j, f) in old.iter().enumerate() {
+                if i != j && e.m & !f.m == 0 && le(e.t, f.t) && (e.t != f.t || e.m != f.m) {
+                    dom = bdd.or(dom, f.g);
+                }
+            }
+            let g = bdd.diff(e.g, dom);
+            if g != FALSE {
+                kept.push(AEdge { g, ..*e });
+            }
+        }
+        *es = kept;
+    }
+    // Make the class of state 0 initial.
+    let c0 = class[0];
+    let swap = |c: usize| {
+        if c == c0 {
+            0
+        } else if c == 0 {
+            c0
+        } else {
+            c
+        }
+    };
+    let mut out = Aut {
+        k: aut.k,
+        edges: vec![Vec::new(); count],
+        origin: vec![Vec::new(); count],
+    };
+    for c in 0..count {
+        out.edges[swap(c)] = edges[c]
+            .iter()
+            .map(|e| AEdge { t: swap(e.t), ..*e })
+            .collect();
+        out.origin[swap(c)] = std::mem::take(&mut origin[c]);
+    }
+    out.prune();
+    out
+}
+
+/// A complete deterministic automaton with accepting states (a weak DBA read with
+/// state-based Büchi acceptance); state 0 is initial.
+#[derive(Debug, Clone)]
+pub(crate) struct Dba {
+    pub(crate) accepting: Vec<bool>,
+    pub(crate) edges: Vec<Vec<(Ref, usize)>>,
+    pub(crate) origin: Vec<Vec<usize>>,
+}
+
+impl Dba {
+    /// The TGBA reading (one acceptance set on the edges leaving accepting states),
+    /// or its complement when `complement`.
+    pub(crate) fn to_aut(&self, complement: bool) -> Aut {
+        Aut {
+            k: 1,
+            edges: self
+                .edges
+                .iter()
+                .enumerate()
+                .map(|(q, es)| {
+                    let m = Marks::from(self.accepting[q] != complement);
+                    es.iter().map(|&(g, t)| AEdge { g, m, t }).collect()
+                })
+                .collect(),
+            origin: self.origin.clone(),
+        }
+    }
+}
+
+/// The letter with the fewest true atoms in a non-false guard.
+fn some_letter(bdd: &Bdd, g: Ref) -> Letter {
+    bdd.sat_one(g).map_or_else(Letter::empty, |lits| {
+        Letter::from_true_atoms(
+            lits.into_iter()
+                .filter(|&(_, pos)| pos)
+                .map(|(v, _)| v as usize),
+        )
+    })
+}
+
+/// The minimal weak DBA of `aut` by the powerset construction (see the module docs),
+/// or `None` when the powerset outgrows `limit` states. Correct when `L(aut)` is an
+/// obligation language.
+pub(crate) fn wdba(bdd: &mut Bdd, aut: &Aut, limit: usize) -> Option<Dba> {
+    const PART_LIMIT: usize = 4096;
+    let mut index: FxHashMap<Vec<usize>, usize> = FxHashMap::default();
+    let mut sets: Vec<Vec<usize>> = vec![vec![0]];
+    index.insert(vec![0], 0);
+    let mut edges: Vec<Vec<(Ref, usize)>> = Vec::new();
+    let mut i = 0;
+    while i < sets.len() {
+        let mut by_target: Vec<(usize, Ref)> = sets[i]
+            .iter()
+            .flat_map(|&q| aut.edges[q].iter().map(|e| (e.t, e.g)))
+            .collect();
+        by_target.sort_unstable_by_key(|e| e.0);
+        let mut merged: Vec<(usize, Ref)> = Vec::with_capacity(by_target.len());
+        for (t, g) in by_target {
+            match merged.last_mut() {
+                Some(last) if last.0 == t => last.1 = bdd.or(last.1, g),
+                _ => merged.push((t, g)),
+            }
+        }
+        let mut parts: Vec<(Ref, Vec<usize>)> = vec![(TRUE, Vec::new())];
+        for (t, g) in merged {
+            let mut next = Vec::with_capacity(parts.len() * 2);
+            for (h, set) in parts {
+                let with = bdd.and(h, g);
+                let without = bdd.diff(h, g);
+                if with != FALSE {
+                    let mut s = set.clone();
+                    s.push(t);
+                    next.push((with, s));
+                }
+                if without != FALSE {
+                    next.push((without, set));
+                }
+            }
+            if next.len() > PART_LIMIT {
+                return None;
+            }
+            parts = next;
+        }
+        parts.sort_unstable_by(|a, b| a.1.cmp(&b.1));
+        let mut out: Vec<(Ref, usize)> = Vec::new();
+        let mut last: Option<Vec<usize>> = None;
+        for (h, set) in parts {
+            if last.as_ref() == Some(&set) {
+                if let Some(e) = out.last_mut() {
+                    e.0 = bdd.or(e.0, h);
+                }
+                continue;
+            }
+            let next = sets.len();
+            let id = *index.entry(set.clone()).or_insert(next);
+            if id == next {
+                if sets.len() >= limit {
+                    return None;
+                }
+                sets.push(set.clone());
+            }
+            out.push((h, id));
+            last = Some(set);
+        }
+        edges.push(out);
+        i += 1;
+    }
+    let n = sets.len();
+    let adj: Vec<Vec<usize>> = edges
+        .iter()
+        .map(|es| es.iter().map(|e| e.1).collect())
+        .collect();
+    let comp = tarjan(&adj);
+    let count = comp.iter().copied().max().map_or(0, |m| m + 1);
+    let mut looping = vec![false; count];
+    for (u, es) in adj.iter().enumerate() {
+        for &t in es {
+            if comp[t] == comp[u] {
+                looping[comp[u]] = true;
+            }
+        }
+    }
+    // Label each looping SCC with one lasso word through it.
+    let mut parent: Vec<Option<(usize, Ref)>> = vec![None; n];
+    let mut seen = vec![false; n];
+    seen[0] = true;
+    let mut queue = VecDeque::from([0usize]);
+    while let Some(u) = queue.pop_front() {
+        for &(g, t) in &edges[u] {
+            if !seen[t] {
+                seen[t] = true;
+                parent[t] = Some((u, g));
+                queue.push_back(t);
+            }
+        }
+    }
+    let mut scc_accepting = vec![false; count];
+    let mut entry = vec![usize::MAX; count];
+    for q in 0..n {
+        if entry[comp[q]] == usize::MAX {
+            entry[comp[q]] = q;
+        }
+    }
+    for c in 0..count {
+        if !looping[c] {
+            continue;
+        }
+        let d = entry[c];
+        let mut prefix = Vec::new();
+        let mut v = d;
+        while let Some((u, g)) = parent[v] {
+            prefix.push(some_letter(bdd, g));
+            v = u;
+        }
+        prefix.reverse();
+        // Shortest cycle d -> ... -> d inside the SCC.
+        let mut back: Vec<Option<(usize, Ref)>> = vec![None; n];
+        let mut reached = vec![false; n];
+        let mut queue = VecDeque::from([d]);
+        let mut closing = None;
+        'bfs: while let Some(u) = queue.pop_front() {
+            for &(g, t) in &edges[u] {
+                if comp[t] != c {
+                    continue;
+                }
+                if t == d {
+                    closing = Some((u, g));
+                    break 'bfs;
+                }
+                if !reached[t] {
+                    reached[t] = true;
+                    back[t] = Some((u, g));
+                    queue.push_back(t);
+                }
+            }
+        }
+        let (mut u, g) = closing?;
+        let mut cycle = vec![some_letter(bdd, g)];
+        while u != d {
+            let (p, g) = back[u]?;
+            cycle.push(some_letter(bdd, g));
+            u = p;
+        }
+        cycle.reverse();
+        scc_accepting[c] = accepts(bdd, aut, &prefix, &cycle);
+    }
+    // Löding's colouring: successors first; acceptance = even colour.
+    let mut color = vec![0i64; count];
+    let mut succ_max = vec![-1i64; count];
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); count];
+    for q in 0..n {
+        members[comp[q]].push(q);
+    }
+    for c in 0..count {
+        let mut m = -1i64;
+        for &q in &members[c] {
+            for &t in &adj[q] {
+                if comp[t] != c {
+                    m = m.max(color[comp[t]]);
+                }
+            }
+        }
+        succ_max[c] = m;
+        color[c] = if !looping[c] {
+            m.max(0)
+        } else if scc_accepting[c] {
+            if m < 0 { 0 } else { m + (m & 1) }
+        } else if m < 1 {
+            1
+        } else {
+            m + 1 - (m & 1)
+        };
+    }
+    let accepting: Vec<bool> = (0..n).map(|q| color[comp[q]] % 2 == 0).collect();
+    // DFA minimisation.
+    let mut arena = GuardArena::default();
+    let gd_edges: Vec<Vec<(Gd, usize)>> = edges
+        .iter()
+        .map(|es| es.iter().map(|&(g, t)| (arena.of_bdd(bdd, g), t)).collect())
+        .collect();
+    let class = crate::task::hopcroft(bdd, &accepting, &gd_edges, &mut arena);
+    let classes = class.iter().copied().max().map_or(0, |m| m + 1);
+    // Number classes with the initial one first.
+    let mut order = vec![usize::MAX; classes];
+    let mut reps = Vec::with_capacity(classes);
+    let mut queue = VecDeque::from([0usize]);
+    order[class[0]] = 0;
+    reps.push(0);
+    while let Some(q) = queue.pop_front() {
+        for &(_, t) in &edges[q] {
+            if order[class[t]] == usize::MAX {
+                order[class[t]] = reps.len();
+                reps.push(t);
+                queue.push_back(t);
+            }
+        }
+    }
+    let mut dba = Dba {
+        accepting: Vec::with_capacity(reps.len()),
+        edges: Vec::with_capacity(reps.len()),
+        origin: Vec::with_capacity(reps.len()),
+    };
+    for &q in &reps {
+        dba.accepting.push(accepting[q]);
+        let mut es: Vec<(Ref, usize)> = edges[q]
+            .iter()
+            .map(|&(g, t)| (g, order[class[t]]))
+            .collect();
+        es.sort_unstable_by_key(|e| e.1);
+        let mut merged: Vec<(Ref, usize)> = Vec::with_capacity(es.len());
+        for (g, t) in es {
+            match merged.last_mut() {
+                Some(last) if last.1 == t => last.0 = bdd.or(last.0, g),
+                _ => merged.push((g, t)),
+            }
+        }
+        dba.edges.push(merged);
+        let mut o: Vec<usize> = sets[q]
+            .iter()
+            .flat_map(|&s| aut.origin[s].iter().copied())
+            .collect();
+        o.sort_unstable();
+        o.dedup();
+        dba.origin.push(o);
+    }
+    Some(dba)
+}
+
+/// Whether `aut` accepts the lasso word `prefix · cycle^ω` (exact, by the product with
+/// the lasso positions).
+pub(crate) fn accepts(bdd: &Bdd, aut: &Aut, prefix: &[Letter], cycle: &[Letter]) -> bool {
+    if cycle.is_empty() || aut.len() == 0 {
+        return false;
+    }
+    let len = prefix.len() + cycle.len();
+    let letter = |i: usize| {
+        if i < prefix.len() {
+            &prefix[i]
+        } else {
+            &cycle[i - prefix.len()]
+        }
+    };
+    let succ_pos = |i: usize| if i + 1 < len { i + 1 } else { prefix.len() };
+    let id = |q: usize, i: usize| q * len + i;
+    let n = aut.len() * len;
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut marks: Vec<Vec<Marks>> = vec![Vec::new(); n];
+    let mut reach = vec![false; n];
+    let mut stack = vec![(0usize, 0usize)];
+    reach[0] = true;
+    while let Some((q, i)) = stack.pop() {
+        let l = letter(i);
+        for e in &aut.edges[q] {
+            if bdd.eval(e.g, |v| l.contains(v as usize)) {
+                let j = succ_pos(i);
+                adj[id(q, i)].push(id(e.t, j));
+                marks[id(q, i)].push(e.m);
+                if !reach[id(e.t, j)] {
+                    reach[id(e.t, j)] = true;
+                    stack.push((e.t, j));
+                }
+            }
+        }
+    }
+    let comp = tarjan(&adj);
+    let count = comp.iter().copied().max().map_or(0, |m| m + 1);
+    let mut seen: Vec<Option<Marks>> = vec![None; count];
+    for u in 0..n {
+        if !reach[u] {
+            continue;
+        }
+        for (k, &t) in adj[u].iter().enumerate() {
+            if comp[t] == comp[u] {
+                *seen[comp[u]].get_or_insert(0) |= marks[u][k];
+            }
+        }
+    }
+    let all = aut.all_marks();
+    seen.iter().any(|s| s.is_some_and(|s| s & all == all))
+}
+
+/// Whether the product of `a` and `b` (both read as generalised Büchi automata over
+/// the same letters) accepts some word. Needs `a.k + b.k <= 64`.
+pub(crate) fn product_nonempty(bdd: &mut Bdd, a: &Aut, b: &Aut) -> bool {
+    if a.len() == 0 || b.len() == 0 {
+        return false;
+    }
+    let mut index: FxHashMap<(usize, usize), usize> = FxHashMap::default();
+    let mut pairs = vec![(0usize, 0usize)];
+    index.insert((0, 0), 0);
+    let mut adj: Vec<Vec<usize>> = Vec::new();
+    let mut marks: Vec<Vec<Marks>> = Vec::new();
+    let mut i = 0;
+    while i < pairs.len() {
+        let (p, q) = pairs[i];
+        let mut out = Vec::new();
+        let mut ms = Vec::new();
+        for ea in &a.edges[p] {
+            for eb in &b.edges[q] {
+                if bdd.and(ea.g, eb.g) == FALSE {
+                    continue;
+                }
+                let next = pairs.len();
+                let t = *index.entry((ea.t, eb.t)).or_insert(next);
+                if t == next {
+                    pairs.push((ea.t, eb.t));
+                }
+                out.push(t);
+                ms.push(ea.m | eb.m << a.k);
+            }
+        }
+        adj.push(out);
+        marks.push(ms);
+        i += 1;
+    }
+    let comp = tarjan(&adj);
+    let count = comp.iter().copied().max().map_or(0, |m| m + 1);
+    let mut seen: Vec<Option<Marks>> = vec![None; count];
+    for (u, ts) in adj.iter().enumerate() {
+        for (k, &t) in ts.iter().enumerate() {
+            if comp[t] == comp[u] {
+                *seen[comp[u]].get_or_insert(0) |= marks[u][k];
+            }
+        }
+    }
+    let k = a.k + b.k;
+    let all = if k == 0 { 0 } else { u64::MAX >> (64 - k) };
+    seen.iter().any(|s| s.is_some_and(|s| s & all == all))
+}
