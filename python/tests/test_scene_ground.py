@@ -144,3 +144,19 @@ def test_from_arrays_default_bounds_and_errors() -> None:
     with pytest.raises(limp_py.InvalidSceneError):
         # The robot starts inside the box of points.
         limp_py.Scene.from_arrays(cloud, [], [1.1, 1.1, 0.0], robot_radius=0.2)
+
+
+def test_from_arrays_names_a_non_finite_point_and_reads_any_layout(tmp_path: Path) -> None:
+    cloud = _box_points([1.0, 1.0, 0.0], [1.2, 1.2, 0.5], 0.05)
+    bad = cloud.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(limp_py.InvalidSceneError, match=r"points\[2\]"):
+        limp_py.Scene.from_arrays(bad, [], [0.5, 0.5, 0.0], robot_radius=0.02)
+    # A Fortran-ordered copy (read row by row, not in place) gives the same scene.
+    c = limp_py.Scene.from_arrays(cloud, [], [0.5, 0.5, 0.0], robot_radius=0.02)
+    f = limp_py.Scene.from_arrays(np.asfortranarray(cloud), [], [0.5, 0.5, 0.0], robot_radius=0.02)
+    c.to_mcap(tmp_path / "c.mcap")
+    f.to_mcap(tmp_path / "f.mcap")
+    assert (tmp_path / "c.mcap").read_bytes() == (tmp_path / "f.mcap").read_bytes()
+    again = limp_py.Scene.from_mcap(tmp_path / "c.mcap")
+    assert again.bounds == c.bounds

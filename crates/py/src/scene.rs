@@ -4,10 +4,7 @@
 use std::path::PathBuf;
 
 use limp_crd::{ComparatorConfig, Frame, Grounder};
-use limp_scene_io::spec::ObstacleSpec;
 use limp_scene_io::{Scene, SceneSpec};
-use limp_tpsm::VoxelMap;
-use nalgebra::Point3;
 use numpy::PyReadonlyArray2;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -64,12 +61,9 @@ impl PyScene {
     /// import; `objects`, dicts with `id`, `label`, `center` and optional `size`, `score`,
     /// `obstacle` (default `False`: the points already carry the geometry);
     /// `robot_start` `[x, y, z]`. `bounds` `(min, max)` defaults to the box around the
-    /// points, the objects and the start, one voxel wider. Points outside `bounds` and
-    /// non-finite points are ignored.
-    ///
-    /// Stopgap until `limp_scene_io` has a public point-cloud constructor: each run of
-    /// occupied voxels along x becomes an obstacle box of the spec (slightly inside its
-    /// voxels, so the scene's voxels are exactly the imported ones).
+    /// points, the objects and the start, one voxel wider (`SceneSpec::fit_bounds`).
+    /// Points outside `bounds` are left out; a non-finite point raises `SceneError`
+    /// naming its row. Built by `limp_scene_io::Scene::from_points`.
     #[staticmethod]
     #[pyo3(signature = (points, objects, robot_start, *, name = "scene", bounds = None,
         resolution = 0.05, robot_yaw = 0.0, robot_radius = 0.35, robot_height = 0.9,
@@ -138,24 +132,30 @@ impl PyScene {
         }
         let mut spec = SceneSpec::from_json(&spec_value.to_string())
             .map_err(|e| errors::scene_error(py, &e))?;
-        let (lo, hi) = match bounds {
-            Some(b) => b,
-            None => default_bounds(&view, &spec, resolution),
-        };
-        spec.bounds.min = lo;
-        spec.bounds.max = hi;
-        let voxels = py.detach(|| -> Result<VoxelMap, limp_tpsm::Error> {
-            let mut v = VoxelMap::new(Point3::from(lo), Point3::from(hi), resolution)?;
-            v.insert_points(
-                view.rows()
+        // Rows of a C-contiguous N x 3 array are read in place; other layouts are copied.
+        let copied: Vec<[f64; 3]>;
+        let rows: &[[f64; 3]] = match view
+            .as_slice()
+            .and_then(|flat| bytemuck::try_cast_slice(flat).ok())
+        {
+            Some(rows) => rows,
+            None => {
+                copied = view
+                    .rows()
                     .into_iter()
-                    .map(|r| Point3::new(r[0], r[1], r[2])),
-            );
-            Ok(v)
-        });
-        let voxels = voxels.map_err(|e| crate::errors::SceneError::new_err(e.to_string()))?;
-        spec.obstacles = voxel_runs(&voxels);
-        py.detach(|| Scene::from_spec(&spec, None))
+                    .map(|r| [r[0], r[1], r[2]])
+                    .collect();
+                &copied
+            }
+        };
+        match bounds {
+            Some((lo, hi)) => {
+                spec.bounds.min = lo;
+                spec.bounds.max = hi;
+            }
+            None => spec.fit_bounds(rows),
+        }
+        py.detach(|| Scene::from_points(&spec, rows))
             .map(|inner| Self { inner })
             .map_err(|e| errors::scene_error(py, &e))
     }
@@ -263,66 +263,6 @@ impl PyScene {
             self.inner.obstacles().len()
         )
     }
-}
-
-/// The box around the finite points, the object boxes and the robot start, one voxel
-/// wider on every side.
-fn default_bounds(
-    points: &numpy::ndarray::ArrayView2<'_, f64>,
-    spec: &SceneSpec,
-    resolution: f64,
-) -> ([f64; 3], [f64; 3]) {
-    let mut lo = spec.robot.start;
-    let mut hi = spec.robot.start;
-    let mut grow = |p: [f64; 3]| {
-        if p.iter().all(|v| v.is_finite()) {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-    };
-    for r in points.rows() {
-        grow([r[0], r[1], r[2]]);
-    }
-    for o in &spec.objects {
-        let half = o.size.unwrap_or([0.0; 3]).map(|v| v / 2.0);
-        grow([0, 1, 2].map(|a| o.center[a] - half[a]));
-        grow([0, 1, 2].map(|a| o.center[a] + half[a]));
-    }
-    (lo.map(|v| v - resolution), hi.map(|v| v + resolution))
-}
-
-/// Each maximal run of occupied voxels along x as an obstacle box lying 5 % of a voxel
-/// inside its voxels (so voxelising the boxes marks exactly these voxels).
-fn voxel_runs(voxels: &VoxelMap) -> Vec<ObstacleSpec> {
-    let [nx, ny, nz] = voxels.dims();
-    let inset = 0.45 * voxels.resolution();
-    let mut out = Vec::new();
-    for z in 0..nz {
-        for y in 0..ny {
-            let mut x = 0;
-            while x < nx {
-                if !voxels.is_occupied([x, y, z]) {
-                    x += 1;
-                    continue;
-                }
-                let first = x;
-                while x < nx && voxels.is_occupied([x, y, z]) {
-                    x += 1;
-                }
-                let a = voxels.cell_center([first, y, z]);
-                let b = voxels.cell_center([x - 1, y, z]);
-                out.push(ObstacleSpec {
-                    id: None,
-                    label: None,
-                    min: [a.x - inset, a.y - inset, a.z - inset],
-                    max: [b.x + inset, b.y + inset, b.z + inset],
-                });
-            }
-        }
-    }
-    out
 }
 
 /// The comparison frame by name, as `--frame`.

@@ -218,6 +218,59 @@ impl Scene {
         Self::validate(draft, Geometry::Boxes, true)
     }
 
+    /// A scene from a point cloud, as perception produces it. `spec` gives the header,
+    /// the robot and the objects (and any obstacle boxes); the voxels are the cells of
+    /// `points` (`[x, y, z]` rows, map frame) plus the spec's obstacle boxes and obstacle
+    /// objects. Points outside the bounds are left out; [`SceneSpec::fit_bounds`] gives
+    /// bounds that hold them all. The scene MCAP stores the voxels, so the scene round
+    /// trips exactly.
+    ///
+    /// # Errors
+    /// As [`Scene::from_spec`] (a `robot.urdf` is refused: there is no spec directory);
+    /// [`Error::Invalid`] naming the first non-finite point (`points[17]`).
+    pub fn from_points(spec: &SceneSpec, points: &[[f64; 3]]) -> Result<Self> {
+        if let Some(k) = points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+            return Err(Error::invalid(vec![FieldError::new(
+                format!("points[{k}]"),
+                format!("non-finite coordinate {}", fmt3(&points[k])),
+            )]));
+        }
+        if spec.robot.urdf.is_some() {
+            return Err(Error::invalid(vec![FieldError::new(
+                "robot.urdf",
+                "a URDF path needs the spec's directory; give robot.radius and robot.height",
+            )]));
+        }
+        let draft = draft_from_spec(spec, None);
+        let boxes: Vec<Aabb> = draft
+            .obstacles
+            .iter()
+            .map(|o| o.aabb)
+            .chain(
+                draft
+                    .objects
+                    .iter()
+                    .filter(|o| o.obstacle)
+                    .filter_map(SceneObject::aabb),
+            )
+            .collect();
+        let fill = |v: &mut VoxelMap| -> Result<()> {
+            v.insert_points(points.iter().map(|p| Point3::from(*p)));
+            for b in &boxes {
+                v.fill_box(&b.min, &b.max);
+            }
+            Ok(())
+        };
+        Self::validate(
+            draft,
+            Geometry::Fill {
+                max_cells: usize::MAX,
+                fill: &fill,
+            },
+            true,
+        )
+    }
+
     /// Read, parse and validate a spec file.
     ///
     /// # Errors

@@ -171,6 +171,38 @@ impl SceneSpec {
         })
     }
 
+    /// Sets the bounds to the smallest box holding every finite point of `points`, the
+    /// objects' boxes (their centres when they have no size), the obstacle boxes and the
+    /// robot's start, grown by one voxel on every side: the bounds of a scene built by
+    /// [`crate::Scene::from_points`] when the caller does not know them.
+    pub fn fit_bounds(&mut self, points: &[[f64; 3]]) {
+        let mut lo = self.robot.start;
+        let mut hi = self.robot.start;
+        let mut grow = |p: [f64; 3]| {
+            if p.iter().all(|v| v.is_finite()) {
+                for a in 0..3 {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                }
+            }
+        };
+        points.iter().copied().for_each(&mut grow);
+        for o in &self.objects {
+            let half = o.size.unwrap_or([0.0; 3]).map(|v| v / 2.0);
+            grow([0, 1, 2].map(|a| o.center[a] - half[a]));
+            grow([0, 1, 2].map(|a| o.center[a] + half[a]));
+        }
+        for o in &self.obstacles {
+            grow(o.min);
+            grow(o.max);
+        }
+        let r = self.resolution;
+        self.bounds = BoundsSpec {
+            min: lo.map(|v| v - r),
+            max: hi.map(|v| v + r),
+        };
+    }
+
     /// The spec as pretty-printed JSON.
     ///
     /// # Errors

@@ -617,3 +617,79 @@ fn plan_mcap_rejects_a_tpsm_of_the_wrong_size() {
         "{err}"
     );
 }
+
+/// A perception-style scene: a point cloud of a 4 m x 3 m room's walls, a table seen as
+/// points, and detected objects that are not obstacles.
+fn room_cloud() -> (SceneSpec, Vec<[f64; 3]>) {
+    let spec = SceneSpec::from_json(
+        r#"{ "name": "cloud", "bounds": {"min": [0, 0, 0], "max": [4, 3, 2]}, "resolution": 0.1,
+          "robot": {"start": [1.0, 1.5, 0.0], "radius": 0.3, "height": 0.8},
+          "objects": [{"id": "mug_1", "label": "mug", "center": [3.0, 1.5, 0.8], "obstacle": false}] }"#,
+    )
+    .unwrap();
+    let mut points = Vec::new();
+    // The wall x = 3.95 (one voxel column), every 5 cm up to 1 m.
+    for j in 0..60 {
+        for k in 0..20 {
+            points.push([
+                3.95,
+                0.025 + 0.05 * f64::from(j),
+                0.025 + 0.05 * f64::from(k),
+            ]);
+        }
+    }
+    // A table top at z 0.7 over [2.5, 3.5] x [1, 2].
+    for i in 0..10 {
+        for j in 0..10 {
+            points.push([2.55 + 0.1 * f64::from(i), 1.05 + 0.1 * f64::from(j), 0.75]);
+        }
+    }
+    // Outside the bounds: left out.
+    points.push([9.0, 9.0, 9.0]);
+    (spec, points)
+}
+
+#[test]
+fn a_scene_from_points_has_exactly_the_points_cells_and_round_trips() {
+    let (spec, points) = room_cloud();
+    let s = Scene::from_points(&spec, &points).unwrap();
+    let v = s.voxels();
+    // Wall: 1 x 30 x 10 cells; table: 10 x 10 x 1.
+    assert_eq!(v.occupied_count(), 30 * 10 + 10 * 10);
+    assert!(v.is_occupied([39, 0, 0]) && v.is_occupied([39, 29, 9]));
+    assert!(!v.is_occupied([39, 0, 10]));
+    assert!(v.is_occupied([25, 10, 7]) && !v.is_occupied([25, 10, 6]));
+    let nav = s.nav_grid();
+    assert!(nav.is_occupied([39, 15]) && nav.is_occupied([30, 15]));
+    assert!(!nav.is_occupied([10, 15]));
+    assert_eq!(s.objects().len(), 1);
+    let back = scene_from_mcap_bytes(&scene_to_mcap_bytes(&s).unwrap()).unwrap();
+    assert_eq!(back, s);
+}
+
+#[test]
+fn a_non_finite_point_is_named_by_its_row() {
+    let (spec, mut points) = room_cloud();
+    points[7] = [1.0, f64::NAN, 0.0];
+    let err = Scene::from_points(&spec, &points).unwrap_err();
+    assert_eq!(err.field_errors()[0].field, "points[7]", "{err}");
+}
+
+#[test]
+fn fit_bounds_holds_points_objects_and_start_with_a_voxel_margin() {
+    let (mut spec, _) = room_cloud();
+    spec.fit_bounds(&[[0.5, 0.5, 0.0], [3.2, 2.0, 1.2], [f64::INFINITY, 0.0, 0.0]]);
+    // Points span x 0.5..3.2, y 0.5..2.0, z 0..1.2; the mug (no size) is at (3, 1.5, 0.8);
+    // the start (1, 1.5, 0). Grown by 0.1.
+    let close = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+    assert!(
+        close(spec.bounds.min, [0.4, 0.4, -0.1]),
+        "{:?}",
+        spec.bounds.min
+    );
+    assert!(
+        close(spec.bounds.max, [3.3, 2.1, 1.3]),
+        "{:?}",
+        spec.bounds.max
+    );
+}
