@@ -2,8 +2,12 @@
 //!
 //! An answer is *correct* when its formula is language-equivalent to the gold formula
 //! ([`limp_automaton::equivalent`]), *refused* when the translator declined (with a span),
-//! and *wrong* otherwise. Plan success in fixture scenes is a later column: a
-//! [`PlanCheck`] can be passed to [`evaluate`] once the planner exists.
+//! and *wrong* otherwise. With a [`PlanCheck`] (the CLI's, which plans in the fixture
+//! scenes with `limp_planner`), every translated formula is also planned in the
+//! instruction's scene: a *plan success* is a plan that was found, passed the verifier,
+//! and whose trace also satisfies the **gold** formula (so a wrong formula whose plan
+//! happens to exist is still a failure). The gold formula is planned too, as the ceiling
+//! of that column (some instructions are contradictory by design and have no plan).
 
 use crate::{TranslateError, Translator};
 use limp_ltl::{Atom, Formula};
@@ -28,6 +32,10 @@ pub struct LabelledInstruction {
     /// Why the gold formula is what it is, where that is not obvious.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub note: String,
+    /// The fixture scene the instruction is planned in (a `fixtures/scenes/*.json` stem),
+    /// when the set says so; otherwise a [`PlanCheck`] looks the id up itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<String>,
 }
 
 /// A labelled instruction file.
@@ -84,15 +92,56 @@ pub fn load(path: &Path) -> Result<LabelledSet, EvalError> {
     })
 }
 
-/// Whether a formula's plan succeeds in the instruction's fixture scene (the planner's
-/// hook; `None` when no scene applies).
+/// What planning one formula in the instruction's fixture scene gave.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(tag = "verdict", rename_all = "snake_case")]
+pub enum PlanVerdict {
+    /// A plan was found, verified, and its trace satisfies the gold formula too.
+    Success {
+        /// Plan steps.
+        steps: usize,
+    },
+    /// The planner found no plan (its reason names the failing subgoal).
+    NoPlan {
+        /// Why.
+        reason: String,
+    },
+    /// A plan was found but the verifier rejected it.
+    Rejected {
+        /// The verifier's reason.
+        reason: String,
+    },
+    /// The plan satisfies the translated formula but not the gold one.
+    ViolatesGold {
+        /// The verifier's reason against the gold formula.
+        reason: String,
+    },
+    /// Planning could not start (a referent grounds to nothing, the formula is not a
+    /// task, ...).
+    Error {
+        /// Why.
+        reason: String,
+    },
+}
+
+impl PlanVerdict {
+    /// Whether this counts as a plan success.
+    pub fn is_success(&self) -> bool {
+        matches!(self, Self::Success { .. })
+    }
+}
+
+/// Plans formulas in an instruction's fixture scene (implemented by the CLI on top of
+/// `limp_planner`, which this crate does not depend on).
 pub trait PlanCheck {
-    /// Plans `formula` for `instruction` and reports success.
-    fn plan_succeeds(
+    /// Plans `formula` for `instruction` in its scene and checks the plan against the
+    /// verifier and against `gold`; `None` when no scene is known for the instruction.
+    fn check(
         &self,
         instruction: &LabelledInstruction,
         formula: &Formula<Atom>,
-    ) -> Option<bool>;
+        gold: &Formula<Atom>,
+    ) -> Option<PlanVerdict>;
 }
 
 /// What happened to one instruction.
@@ -132,9 +181,13 @@ pub struct Row {
     /// Outcome.
     #[serde(flatten)]
     pub outcome: Outcome,
-    /// Plan success in the fixture scene, when a [`PlanCheck`] was given.
+    /// The translated formula planned in the fixture scene, when a [`PlanCheck`] was
+    /// given and knows the scene (`None` for refusals: nothing to plan).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub plan: Option<bool>,
+    pub plan: Option<PlanVerdict>,
+    /// The gold formula planned in the same scene (the ceiling of the plan column).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gold_plan: Option<PlanVerdict>,
 }
 
 /// Per-category totals.
@@ -148,8 +201,12 @@ pub struct Score {
     pub refused: usize,
     /// Wrong formulas.
     pub wrong: usize,
-    /// Plans that succeeded (when checked).
+    /// Instructions with a fixture scene, when plans were checked.
+    pub plan_checked: usize,
+    /// Translated formulas whose plan succeeded (found, verified, satisfies gold).
     pub plan_ok: usize,
+    /// Gold formulas whose plan succeeded.
+    pub gold_plan_ok: usize,
 }
 
 impl Score {
@@ -160,6 +217,25 @@ impl Score {
         } else {
             100.0 * self.correct as f64 / self.total as f64
         }
+    }
+
+    /// Plan successes as a percentage of the instructions with a scene.
+    pub fn plan_rate(&self) -> f64 {
+        if self.plan_checked == 0 {
+            0.0
+        } else {
+            100.0 * self.plan_ok as f64 / self.plan_checked as f64
+        }
+    }
+
+    fn add(&mut self, other: &Score) {
+        self.total += other.total;
+        self.correct += other.correct;
+        self.refused += other.refused;
+        self.wrong += other.wrong;
+        self.plan_checked += other.plan_checked;
+        self.plan_ok += other.plan_ok;
+        self.gold_plan_ok += other.gold_plan_ok;
     }
 }
 
@@ -172,10 +248,12 @@ pub struct Report {
     pub rows: Vec<Row>,
     /// Per category, in the seed's order, then any other category.
     pub categories: BTreeMap<String, Score>,
+    /// Whether plans were checked (a [`PlanCheck`] was given).
+    pub plans_checked: bool,
 }
 
 /// Translates every instruction and compares with the gold formula by language
-/// equivalence.
+/// equivalence; with `plan`, also plans the translated and the gold formula.
 pub fn evaluate(
     translator: &dyn Translator,
     set: &LabelledSet,
@@ -190,28 +268,18 @@ pub fn evaluate(
         })?;
         let score = categories.entry(item.category.clone()).or_default();
         score.total += 1;
+        let gold_plan = plan.and_then(|p| p.check(item, &gold, &gold));
         let (outcome, planned) = match translator.translate(&item.text) {
             Ok(t) => {
                 let formula = t.formula.to_string();
-                let planned = plan.and_then(|p| p.plan_succeeds(item, &t.formula));
-                let same = canonical(&t.formula) == canonical(&gold);
-                let verdict = if same {
-                    limp_automaton::Equivalence::Equal
-                } else {
-                    limp_automaton::equivalent(&t.formula, &gold)
-                };
-                match verdict {
-                    limp_automaton::Equivalence::Equal => {
-                        score.correct += 1;
-                        (Outcome::Correct { formula }, planned)
+                let planned = plan.and_then(|p| {
+                    if t.formula == gold {
+                        gold_plan.clone()
+                    } else {
+                        p.check(item, &t.formula, &gold)
                     }
-                    limp_automaton::Equivalence::Differ { word, .. } => {
-                        score.wrong += 1;
-                        let atoms = limp_automaton::shared_atoms(&t.formula, &gold);
-                        let witness = limp_automaton::format_word(&word, &atoms);
-                        (Outcome::Wrong { formula, witness }, planned)
-                    }
-                }
+                });
+                (judge(&t.formula, &gold, formula, score), planned)
             }
             Err(e) => {
                 let quoted = matches!(e, TranslateError::NotUnderstood { .. });
@@ -220,17 +288,21 @@ pub fn evaluate(
                 } else {
                     score.wrong += 1;
                 }
-                (
-                    Outcome::Refused {
-                        reason: e.to_string(),
-                        quoted,
-                    },
-                    None,
-                )
+                let outcome = Outcome::Refused {
+                    reason: e.to_string(),
+                    quoted,
+                };
+                (outcome, None)
             }
         };
-        if planned == Some(true) {
+        if gold_plan.is_some() {
+            score.plan_checked += 1;
+        }
+        if planned.as_ref().is_some_and(PlanVerdict::is_success) {
             score.plan_ok += 1;
+        }
+        if gold_plan.as_ref().is_some_and(PlanVerdict::is_success) {
+            score.gold_plan_ok += 1;
         }
         rows.push(Row {
             id: item.id.clone(),
@@ -238,13 +310,41 @@ pub fn evaluate(
             commonsense: item.commonsense,
             outcome,
             plan: planned,
+            gold_plan,
         });
     }
     Ok(Report {
         translator: translator.name().to_owned(),
         rows,
         categories,
+        plans_checked: plan.is_some(),
     })
+}
+
+/// Correct or wrong, by the canonical form first and then by automaton equivalence.
+fn judge(
+    answer: &Formula<Atom>,
+    gold: &Formula<Atom>,
+    formula: String,
+    score: &mut Score,
+) -> Outcome {
+    let verdict = if canonical(answer) == canonical(gold) {
+        limp_automaton::Equivalence::Equal
+    } else {
+        limp_automaton::equivalent(answer, gold)
+    };
+    match verdict {
+        limp_automaton::Equivalence::Equal => {
+            score.correct += 1;
+            Outcome::Correct { formula }
+        }
+        limp_automaton::Equivalence::Differ { word, .. } => {
+            score.wrong += 1;
+            let atoms = limp_automaton::shared_atoms(answer, gold);
+            let witness = limp_automaton::format_word(&word, &atoms);
+            Outcome::Wrong { formula, witness }
+        }
+    }
 }
 
 /// A canonical form up to associativity, commutativity and idempotence of `&` and `|`:
@@ -300,34 +400,45 @@ impl Report {
         out
     }
 
-    /// The per-category table as markdown.
+    /// The per-category table as markdown (with the plan columns when plans were
+    /// checked).
     pub fn to_markdown(&self) -> String {
         let mut s = String::from(
-            "| category | instructions | equivalent | refused (span quoted) | wrong | accuracy |\n| --- | ---: | ---: | ---: | ---: | ---: |\n",
+            "| category | instructions | equivalent | refused (span quoted) | wrong | accuracy |",
         );
+        if self.plans_checked {
+            s.push_str(" plan success | gold plans |\n");
+            s.push_str("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+        } else {
+            s.push_str("\n| --- | ---: | ---: | ---: | ---: | ---: |\n");
+        }
         let mut total = Score::default();
-        for (name, sc) in self.ordered() {
+        let mut line = |name: &str, sc: &Score| {
             s.push_str(&format!(
-                "| {name} | {} | {} | {} | {} | {:.1}% |\n",
+                "| {name} | {} | {} | {} | {} | {:.1}% |",
                 sc.total,
                 sc.correct,
                 sc.refused,
                 sc.wrong,
                 sc.accuracy()
             ));
-            total.total += sc.total;
-            total.correct += sc.correct;
-            total.refused += sc.refused;
-            total.wrong += sc.wrong;
+            if self.plans_checked {
+                s.push_str(&format!(
+                    " {}/{} ({:.1}%) | {}/{} |",
+                    sc.plan_ok,
+                    sc.plan_checked,
+                    sc.plan_rate(),
+                    sc.gold_plan_ok,
+                    sc.plan_checked
+                ));
+            }
+            s.push('\n');
+        };
+        for (name, sc) in self.ordered() {
+            line(name, sc);
+            total.add(sc);
         }
-        s.push_str(&format!(
-            "| all | {} | {} | {} | {} | {:.1}% |\n",
-            total.total,
-            total.correct,
-            total.refused,
-            total.wrong,
-            total.accuracy()
-        ));
+        line("all", &total);
         s
     }
 }
