@@ -30,6 +30,8 @@ use crate::error::{Error, Result};
 use crate::goal::GoalRegion;
 use crate::neighbors::{Grid, Scratch};
 use crate::outcome::{Plan, PlanOutcome, PlanStats};
+use crate::postprocess::shortcut;
+use crate::smooth::{SmoothingConfig, smooth};
 use crate::space::StateSpace;
 use crate::termination::Termination;
 use crate::validity::ValidityChecker;
@@ -59,6 +61,9 @@ pub struct FmtStarConfig {
     pub max_attempts_factor: usize,
     /// Seed of the sampler (ChaCha8): equal seeds give equal plans.
     pub seed: u64,
+    /// Smooth paths in [`FmtStar::post_process`] after shortcutting (`None`: shortcut
+    /// only; default `None`).
+    pub smoothing: Option<SmoothingConfig>,
 }
 
 impl Default for FmtStarConfig {
@@ -73,6 +78,7 @@ impl Default for FmtStarConfig {
             free_space_volume: None,
             max_attempts_factor: 1000,
             seed: 0,
+            smoothing: None,
         }
     }
 }
@@ -205,6 +211,19 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
     #[must_use]
     pub fn space(&self) -> &S {
         &self.space
+    }
+
+    /// Post-processes a path found by [`FmtStar::solve`]: [`shortcut`], then, if
+    /// [`FmtStarConfig::smoothing`] is set, [`smooth`] (which falls back to the shortcut
+    /// path unless its result passes the checker and is not longer). Every returned motion
+    /// was checked by this planner's checker.
+    #[must_use]
+    pub fn post_process(&self, path: &[[f64; D]]) -> Vec<[f64; D]> {
+        let short = shortcut(path, &self.checker);
+        match &self.config.smoothing {
+            Some(cfg) => smooth(&short, &self.checker, cfg).path,
+            None => short,
+        }
     }
 
     /// Plans from `start` to `goal` with a fresh sample set drawn from `config.seed`.

@@ -11,7 +11,9 @@
 //!    and build [`FmtStar::new`].
 //! 3. [`FmtStar::solve`] returns a [`Plan`]: a [`PlanOutcome`] (exact path + cost, no
 //!    solution, timeout, invalid start/goal) plus [`PlanStats`].
-//! 4. Optionally [`shortcut`] the path.
+//! 4. Optionally [`shortcut`] the path, and [`smooth`] it (a convex program solved with
+//!    clarabel that keeps the path in free space, checked, with fallback), or let
+//!    [`FmtStar::post_process`] do both as [`FmtStarConfig::smoothing`] says.
 //!
 //! ```
 //! use limp_fmt_star::{DiscreteMotionChecker, EuclideanSpace, FmtStar, FmtStarConfig, GoalBall, Termination};
@@ -38,6 +40,7 @@ pub mod goal;
 pub(crate) mod neighbors;
 pub mod outcome;
 pub mod postprocess;
+pub mod smooth;
 pub mod space;
 pub mod termination;
 pub mod validity;
@@ -47,6 +50,7 @@ pub use fmt_star::{FmtStar, FmtStarConfig, connection_radius, nearest_k, unit_ba
 pub use goal::{GoalBall, GoalBalls, GoalCells, GoalRegion};
 pub use outcome::{Plan, PlanOutcome, PlanStats};
 pub use postprocess::{path_length, shortcut};
+pub use smooth::{Smoothed, SmoothingConfig, smooth};
 pub use space::{EuclideanSpace, StateSpace, euclidean, squared_euclidean};
 pub use termination::Termination;
 pub use validity::{DiscreteMotionChecker, ValidityChecker, check_motion_discrete};

@@ -12,6 +12,14 @@ pub trait ValidityChecker {
     /// check only the states strictly between them (OMPL `DiscreteMotionValidator` checks
     /// interior states at a fixed resolution).
     fn check_motion(&self, a: &[f64], b: &[f64]) -> bool;
+
+    /// A lower bound on the distance from `p` to the nearest invalid state (every state
+    /// closer than that is valid), if the checker knows one (e.g. from a distance field).
+    /// [`crate::smooth`] uses it to size the free boxes around waypoints; `None` (the
+    /// default) makes it probe instead.
+    fn clearance(&self, _p: &[f64]) -> Option<f64> {
+        None
+    }
 }
 
 impl<T: ValidityChecker + ?Sized> ValidityChecker for &T {
@@ -20,6 +28,9 @@ impl<T: ValidityChecker + ?Sized> ValidityChecker for &T {
     }
     fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {
         (**self).check_motion(a, b)
+    }
+    fn clearance(&self, p: &[f64]) -> Option<f64> {
+        (**self).clearance(p)
     }
 }
 

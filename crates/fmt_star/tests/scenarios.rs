@@ -4,7 +4,8 @@
 
 use limp_fmt_star::{
     DiscreteMotionChecker, EuclideanSpace, FmtStar, FmtStarConfig, GoalBall, GoalBalls, GoalCells,
-    GoalRegion, PlanOutcome, Termination, path_length, shortcut,
+    GoalRegion, PlanOutcome, SmoothingConfig, Termination, ValidityChecker, path_length, shortcut,
+    smooth,
 };
 use proptest::prelude::*;
 
@@ -575,6 +576,118 @@ fn configuration_errors() {
     assert!(FmtStar::new(FmtStarConfig::default(), inverted, map.checker()).is_err());
 }
 
+/// Smoothing (raw and shortcut paths) on the hand-made maps: the result is free under the
+/// exact oracle, not longer, keeps the endpoints, and on the raw FMT* path really
+/// shortens it.
+#[test]
+fn smoothing_keeps_paths_free_and_not_longer() {
+    let cases = [
+        (wall_with_gap(), [0.1, 0.1], [0.9, 0.1], 0.01, 4000),
+        (maze(), [1.0, 1.0], [9.0, 1.0], 0.1, 6000),
+    ];
+    for (map, s, g, r, n) in cases {
+        let out = plan(
+            &map,
+            n,
+            5,
+            s,
+            &GoalBall {
+                center: g,
+                radius: r,
+            },
+        );
+        let raw = out.path().unwrap().to_vec();
+        let short = shortcut(&raw, &map.checker());
+        for input in [&raw, &short] {
+            let sm = smooth(input, &map.checker(), &SmoothingConfig::default());
+            assert!(
+                map.path_is_free(&sm.path),
+                "smoothed path crosses an obstacle"
+            );
+            assert!(sm.path.iter().all(|p| map.checker().is_valid(p)));
+            assert!(sm.length <= path_length(input) + 1e-9);
+            assert!((sm.length - path_length(&sm.path)).abs() < 1e-9);
+            assert_eq!(sm.path.first(), input.first());
+            assert_eq!(sm.path.last(), input.last());
+        }
+        let sm = smooth(&raw, &map.checker(), &SmoothingConfig::default());
+        assert!(sm.applied, "the jagged FMT* path is smoothed");
+        assert!(
+            sm.length < path_length(&raw) - 1e-3,
+            "{} vs {}",
+            sm.length,
+            path_length(&raw)
+        );
+        assert!(sm.length >= map.optimum(s, g) - r - 1e-9);
+    }
+}
+
+/// A checker that knows its clearance (distance to the inflated rectangles and the map
+/// border): smoothing uses boxes inside the free balls.
+struct ClearanceChecker<'a> {
+    map: &'a Map,
+    inner: DiscreteMotionChecker<StatePredicate<'a>>,
+}
+
+type StatePredicate<'a> = Box<dyn Fn(&[f64]) -> bool + 'a>;
+
+impl ValidityChecker for ClearanceChecker<'_> {
+    fn is_valid(&self, p: &[f64]) -> bool {
+        self.inner.is_valid(p)
+    }
+    fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {
+        self.inner.check_motion(a, b)
+    }
+    fn clearance(&self, p: &[f64]) -> Option<f64> {
+        let size = self.map.size;
+        let mut c = p
+            .iter()
+            .map(|&v| v.min(size - v))
+            .fold(f64::INFINITY, f64::min);
+        for r in &self.map.rects {
+            let r = r.inflate(RES * size);
+            let dx = (r.lo[0] - p[0]).max(p[0] - r.hi[0]).max(0.0);
+            let dy = (r.lo[1] - p[1]).max(p[1] - r.hi[1]).max(0.0);
+            c = c.min((dx * dx + dy * dy).sqrt());
+        }
+        Some(c.max(0.0))
+    }
+}
+
+#[test]
+fn smoothing_with_a_known_clearance_and_through_post_process() {
+    let map = maze();
+    let (s, g) = ([1.0, 1.0], [9.0, 1.0]);
+    let checker = ClearanceChecker {
+        map: &map,
+        inner: DiscreteMotionChecker {
+            is_valid: Box::new(map.checker().is_valid),
+            resolution: RES * map.size,
+        },
+    };
+    let config = FmtStarConfig {
+        num_samples: 6000,
+        seed: 9,
+        smoothing: Some(SmoothingConfig::default()),
+        ..FmtStarConfig::default()
+    };
+    let planner = FmtStar::new(config, map.space(), checker).unwrap();
+    let goal = GoalBall {
+        center: g,
+        radius: 0.1,
+    };
+    let out = planner.solve(&s, &goal, &Termination::never()).outcome;
+    let raw = out.path().unwrap();
+    let sm = smooth(raw, planner.checker(), &SmoothingConfig::default());
+    assert!(sm.applied);
+    assert!(map.path_is_free(&sm.path));
+    assert!(sm.length < path_length(raw));
+    let post = planner.post_process(raw);
+    assert!(map.path_is_free(&post));
+    assert!(path_length(&post) <= path_length(&shortcut(raw, planner.checker())) + 1e-9);
+    assert_eq!(post.last(), raw.last());
+}
+
 fn random_map() -> impl Strategy<Value = Map> {
     prop::collection::vec(
         (0.05..0.85f64, 0.05..0.85f64, 0.03..0.3f64, 0.03..0.3f64),
@@ -615,6 +728,13 @@ proptest! {
             prop_assert!(path_length(&short) >= opt - 1e-9);
             prop_assert_eq!(short.first(), path.first());
             prop_assert_eq!(short.last(), path.last());
+            // Smoothing never makes the path invalid or longer.
+            let sm = smooth(path, &map.checker(), &SmoothingConfig::default());
+            prop_assert!(map.path_is_free(&sm.path));
+            prop_assert!(sm.length <= cost + 1e-9);
+            prop_assert!(sm.length >= opt - 1e-9);
+            prop_assert_eq!(sm.path.first(), path.first());
+            prop_assert_eq!(sm.path.last(), path.last());
         } else {
             // A failure is only allowed where the inflated map really blocks the way or
             // the sample set is too thin; with no obstacles it must succeed.
