@@ -27,7 +27,7 @@
     reason = "promise variables are used by the TGBA construction, landing next"
 )]
 
-use crate::bdd::{Bdd, FALSE, Ref, TRUE};
+use crate::bdd::{Bdd, FALSE, Lit, Ref, TRUE};
 use crate::formula::{Fid, Node, Store};
 use rustc_hash::FxHashMap;
 use std::rc::Rc;
@@ -58,6 +58,8 @@ pub(crate) struct Expander {
     lasso_memo: FxHashMap<Ref, Ref>,
     split_memo: FxHashMap<(Ref, u32), Split>,
     reach_memo: FxHashMap<(Ref, Ref, u32), Ref>,
+    /// Syntactic implication between leaves (built on first use).
+    implied_by: Option<Vec<Vec<bool>>>,
 }
 
 impl Expander {
@@ -118,6 +120,7 @@ impl Expander {
             lasso_memo: FxHashMap::default(),
             split_memo: FxHashMap::default(),
             reach_memo: FxHashMap::default(),
+            implied_by: None,
         }
     }
 
@@ -399,6 +402,103 @@ impl Expander {
         }
     }
 
+    /// Simplifies the transitions read off one letter piece of an expansion: each is
+    /// `(promises, conjunction of obligations)`, a prime implicant of the rest of `T`.
+    /// Using cheap syntactic implication between obligations, an obligation implied by
+    /// another of the same conjunction is dropped (`Gp & GFp` is `Gp`), and so is a
+    /// transition whose target implies another's with no fewer promises
+    /// (`Gp | (Gp & Fq)` leaves `Gp`).
+    pub(crate) fn simplify_transitions(
+        &mut self,
+        items: Vec<(Vec<u32>, Vec<Lit>)>,
+    ) -> Vec<(Vec<u32>, Vec<Lit>)> {
+        if self.implied_by.is_none() {
+            let table = self.implication_table();
+            self.implied_by = Some(table);
+        }
+        let imp = self.implied_by.as_ref().expect("invariant: just built");
+        if imp.is_empty() {
+            return items;
+        }
+        let base = self.next_base;
+        let ix = |v: u32| (v - base) as usize;
+        let reduced: Vec<(Vec<u32>, Vec<Lit>)> = items
+            .into_iter()
+            .map(|(p, c)| {
+                let c2 = c
+                    .iter()
+                    .copied()
+                    .filter(|&(g, pos)| {
+                        !pos || !c.iter().any(|&(f, fp)| {
+                            fp && f != g && imp[ix(f)][ix(g)] && !(imp[ix(g)][ix(f)] && g < f)
+                        })
+                    })
+                    .collect();
+                (p, c2)
+            })
+            .collect();
+        // `c` implies `d` when each obligation of `d` is implied by one of `c`.
+        let stronger = |c: &[Lit], d: &[Lit]| {
+            d.iter().all(|&(g, gp)| {
+                c.iter()
+                    .any(|&(f, fp)| f == g && fp == gp || (fp && gp && imp[ix(f)][ix(g)]))
+            })
+        };
+        let subset = |a: &[u32], b: &[u32]| a.iter().all(|x| b.contains(x));
+        let dominates = |d: &(Vec<u32>, Vec<Lit>), c: &(Vec<u32>, Vec<Lit>)| {
+            subset(&d.0, &c.0) && stronger(&c.1, &d.1)
+        };
+        let mut out: Vec<(Vec<u32>, Vec<Lit>)> = Vec::with_capacity(reduced.len());
+        for (i, c) in reduced.iter().enumerate() {
+            let dominated = reduced
+                .iter()
+                .enumerate()
+                .any(|(j, d)| j != i && dominates(d, c) && (!dominates(c, d) || j < i));
+            if !dominated && !out.contains(c) {
+                out.push(c.clone());
+            }
+        }
+        out
+    }
+
+    /// The transitive closure of the syntactic implications between leaves (`[i][j]`:
+    /// leaf `i` implies leaf `j`); empty beyond 512 leaves.
+    fn implication_table(&mut self) -> Vec<Vec<bool>> {
+        let n = self.obligations.len();
+        let mut imp = vec![vec![false; n]; n];
+        if n <= 512 {
+            let mut memo = FxHashMap::default();
+            for (i, row) in imp.iter_mut().enumerate() {
+                for (j, cell) in row.iter_mut().enumerate() {
+                    *cell = i != j
+                        && implies(
+                            &self.store,
+                            self.obligations[i],
+                            self.obligations[j],
+                            &mut memo,
+                        );
+                }
+            }
+            // Transitive closure (Warshall).
+            for k in 0..n {
+                let row_k = imp[k].clone();
+                for (i, row) in imp.iter_mut().enumerate() {
+                    if row[k] {
+                        for (j, cell) in row.iter_mut().enumerate() {
+                            if row_k[j] && i != j {
+                                *cell = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if n > 512 {
+            return Vec::new();
+        }
+        imp
+    }
+
     /// Drops the split memo (it can grow large on wide automata).
     pub(crate) fn clear_split_memo(&mut self) {
         self.split_memo.clear();
@@ -420,6 +520,80 @@ impl Expander {
             disjuncts.push(self.store.and(conj));
         }
         self.store.or(disjuncts)
+    }
+}
+
+/// Cheap syntactic implication `f ⇒ g` (Somenzi & Bloem's rules, as in Spot's
+/// `syntactic_implication`): sound, not complete.
+pub(crate) fn implies(
+    store: &Store,
+    f: Fid,
+    g: Fid,
+    memo: &mut FxHashMap<(Fid, Fid), bool>,
+) -> bool {
+    if f == g || g == Store::TRUE || f == Store::FALSE {
+        return true;
+    }
+    if let Some(&r) = memo.get(&(f, g)) {
+        return r;
+    }
+    // Provisional answer for cycles through the memo.
+    memo.insert((f, g), false);
+    let r = implies_rules(store, f, g, memo);
+    memo.insert((f, g), r);
+    r
+}
+
+fn implies_rules(store: &Store, f: Fid, g: Fid, memo: &mut FxHashMap<(Fid, Fid), bool>) -> bool {
+    let (nf, ng) = (store.node(f).clone(), store.node(g).clone());
+    // Decompose the right side first where it is a plain boolean.
+    match &ng {
+        Node::And(cs) => return cs.iter().all(|&c| implies(store, f, c, memo)),
+        Node::Or(cs) if cs.iter().any(|&c| implies(store, f, c, memo)) => return true,
+        _ => {}
+    }
+    match &nf {
+        Node::Or(cs) => return cs.iter().all(|&c| implies(store, c, g, memo)),
+        Node::And(cs) if cs.iter().any(|&c| implies(store, c, g, memo)) => return true,
+        _ => {}
+    }
+    // G a ⇒ a, G a ⇒ X G a and friends: G a ⇒ g when a ⇒ g.
+    if let Node::Globally(a) = nf
+        && implies(store, a, g, memo)
+    {
+        return true;
+    }
+    match (nf, ng) {
+        (_, Node::Finally(b)) => {
+            implies(store, f, b, memo)
+                || matches!(store.node(f), Node::Finally(a) if implies(store, *a, b, memo))
+                || matches!(store.node(f), Node::Until(_, a) if implies(store, *a, b, memo))
+                || matches!(store.node(f), Node::StrongRelease(x, y) if implies(store, *x, b, memo) && implies(store, *y, b, memo))
+        }
+        (Node::Globally(a), Node::Globally(b)) => implies(store, a, b, memo),
+        (Node::Finally(a), Node::Globally(b)) => {
+            // F G x ⇒ G F y when x ⇒ y.
+            matches!((store.node(a), store.node(b)), (Node::Globally(x), Node::Finally(y)) if implies(store, *x, *y, memo))
+        }
+        (Node::Globally(a), Node::Release(_, b)) | (Node::Globally(a), Node::WeakUntil(b, _)) => {
+            implies(store, a, b, memo)
+        }
+        (_, Node::Until(a, b)) => {
+            implies(store, f, b, memo)
+                || matches!(store.node(f), Node::Until(c, d) if implies(store, *c, a, memo) && implies(store, *d, b, memo))
+        }
+        (_, Node::WeakUntil(a, b)) => {
+            implies(store, f, b, memo)
+                || matches!(store.node(f), Node::WeakUntil(c, d) | Node::Until(c, d) if implies(store, *c, a, memo) && implies(store, *d, b, memo))
+        }
+        (_, Node::Release(a, b)) => {
+            // f ⇒ a & b suffices; so does f = c R d with c ⇒ a, d ⇒ b.
+            (implies(store, f, a, memo) && implies(store, f, b, memo))
+                || matches!(store.node(f), Node::Release(c, d) | Node::StrongRelease(c, d) if implies(store, *c, a, memo) && implies(store, *d, b, memo))
+        }
+        (_, Node::StrongRelease(a, b)) => implies(store, f, a, memo) && implies(store, f, b, memo),
+        (Node::Next(a), Node::Next(b)) => implies(store, a, b, memo),
+        _ => false,
     }
 }
 

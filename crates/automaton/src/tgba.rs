@@ -17,7 +17,7 @@
 //!
 //! A run is accepting iff it takes transitions of every acceptance set infinitely often.
 
-use crate::bdd::{FALSE, Ref};
+use crate::bdd::{FALSE, Lit, Ref};
 use crate::expand::Expander;
 use crate::formula::{self, Fid, Store};
 use crate::guard::{Guard, Letter};
@@ -213,33 +213,40 @@ fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
         // (target, marks) -> guard
         let mut merged: FxHashMap<(usize, Vec<usize>), Ref> = FxHashMap::default();
         for &(ag, rest) in by_letter.iter() {
-            let by_promise = exp.split(rest, exp.next_base);
-            for &(pg, succ) in by_promise.iter() {
-                if succ == FALSE {
-                    continue;
+            if rest == FALSE {
+                continue;
+            }
+            // Each prime implicant of the (monotone) rest is one transition: its
+            // promise literals (minimal) and its conjunction of obligations. TGBA
+            // states are conjunctions; a disjunctive rest gives nondeterminism.
+            let items: Vec<(Vec<u32>, Vec<Lit>)> = exp
+                .bdd
+                .isop(rest)
+                .into_iter()
+                .map(|cube| {
+                    let (promises, conj): (Vec<Lit>, Vec<Lit>) =
+                        cube.into_iter().partition(|&(v, _)| v < exp.next_base);
+                    let promised = promises
+                        .into_iter()
+                        .filter(|&(_, pos)| pos)
+                        .map(|(v, _)| v - exp.promise_base)
+                        .collect();
+                    (promised, conj)
+                })
+                .collect();
+            for (promised, conj) in exp.simplify_transitions(items) {
+                let state = exp.bdd.cube(&conj);
+                let next = residuals.len();
+                let key = exp.compose(state);
+                let target = *index.entry(key).or_insert(next);
+                if target == next {
+                    residuals.push(state);
                 }
-                let promise_cubes = exp.bdd.isop(pg);
-                // A disjunctive successor becomes one nondeterministic edge per
-                // prime implicant: TGBA states are conjunctions of obligations.
-                for conj in exp.bdd.isop(succ) {
-                    let state = exp.bdd.cube(&conj);
-                    let next = residuals.len();
-                    let key = exp.compose(state);
-                    let target = *index.entry(key).or_insert(next);
-                    if target == next {
-                        residuals.push(state);
-                    }
-                    for cube in &promise_cubes {
-                        let promised: BTreeSet<usize> = cube
-                            .iter()
-                            .filter(|&&(_, pos)| pos)
-                            .map(|&(v, _)| (v - exp.promise_base) as usize)
-                            .collect();
-                        let marks: Vec<usize> = (0..k).filter(|m| !promised.contains(m)).collect();
-                        let g = merged.entry((target, marks)).or_insert(FALSE);
-                        *g = exp.bdd.or(*g, ag);
-                    }
-                }
+                let marks: Vec<usize> = (0..k)
+                    .filter(|&m| !promised.iter().any(|&p| p as usize == m))
+                    .collect();
+                let g = merged.entry((target, marks)).or_insert(FALSE);
+                *g = exp.bdd.or(*g, ag);
             }
         }
         raw_edges.push(undominated(&mut exp.bdd, merged.into_iter().collect()));
@@ -616,21 +623,47 @@ fn undominated(
     mut list: Vec<((usize, Vec<usize>), Ref)>,
 ) -> Vec<(Ref, Vec<usize>, usize)> {
     list.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+    // Marks as bit sets where they fit (the usual case), for the subset tests.
+    let masks: Option<Vec<u128>> = list
+        .iter()
+        .map(|((_, marks), _)| {
+            marks
+                .iter()
+                .try_fold(0u128, |m, &i| (i < 128).then(|| m | 1 << i))
+        })
+        .collect();
+    let strict_subset = |a: usize, b: usize| match &masks {
+        Some(ms) => ms[a] != ms[b] && ms[a] & !ms[b] == 0,
+        None => {
+            let (x, y) = (&list[a].0.1, &list[b].0.1);
+            y.len() > x.len() && x.iter().all(|m| y.contains(m))
+        }
+    };
     let mut edges = Vec::with_capacity(list.len());
-    for i in 0..list.len() {
-        let ((target, ref marks), mut g) = list[i];
-        for (j, ((t2, m2), g2)) in list.iter().enumerate() {
-            if j != i
-                && *t2 == target
-                && m2.len() > marks.len()
-                && marks.iter().all(|m| m2.contains(m))
-            {
-                g = bdd.diff(g, *g2);
+    let mut i = 0;
+    while i < list.len() {
+        let target = list[i].0.0;
+        let mut j = i;
+        while j < list.len() && list[j].0.0 == target {
+            j += 1;
+        }
+        for a in i..j {
+            let mut dom = FALSE;
+            for (b, entry) in list.iter().enumerate().take(j).skip(i) {
+                if a != b && strict_subset(a, b) {
+                    dom = bdd.or(dom, entry.1);
+                }
+            }
+            let g = if dom == FALSE {
+                list[a].1
+            } else {
+                bdd.diff(list[a].1, dom)
+            };
+            if g != FALSE {
+                edges.push((g, list[a].0.1.clone(), target));
             }
         }
-        if g != FALSE {
-            edges.push((g, marks.clone(), target));
-        }
+        i = j;
     }
     edges
 }
