@@ -24,6 +24,11 @@ use limp_translate::{OfflineTranslator, TranslateError, Translator};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+/// Measured (equivalent, wrong) per dataset: a regression floor and ceiling.
+const LIFTED: (usize, usize) = (371, 48);
+const OSM: (usize, usize) = (428, 81);
+const CLEANUP: (usize, usize) = (256, 25);
+
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nl2ltl/lang2ltl/data")
 }
@@ -307,6 +312,7 @@ fn lang2ltl_lifted_patterns() {
     let all = report("Lang2LTL lifted (symbolic_batch12_noperm)", &outcome);
     assert!(all.total > 1000, "{all:?}");
     assert_eq!(all.total, all.equivalent + all.refused + all.wrong);
+    assert!(all.equivalent >= LIFTED.0 && all.wrong <= LIFTED.1, "{all:?}");
 }
 
 #[test]
@@ -381,4 +387,5 @@ fn lang2ltl_cleanup_world() {
     let all = report("Lang2LTL Cleanup World (cleanup_cleaned)", &outcome);
     assert!(all.total > 600, "{all:?}");
     assert_eq!(all.total, all.equivalent + all.refused + all.wrong);
+    assert!(all.equivalent >= CLEANUP.0 && all.wrong <= CLEANUP.1, "{all:?}");
 }

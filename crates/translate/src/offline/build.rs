@@ -3,7 +3,8 @@
 //! - a sequence of steps is nested eventualities, `F(a & F(b & F c))`;
 //! - a delivery is `near[x]`, `pick[x]`, `near[y]`, `release[x, y]` in sequence (the
 //!   released object is named without its constraints, the destination in full);
-//! - avoidance scoped to the way into a step `s` is `!near[z] U (s & ...)`;
+//! - avoidance scoped to the way into a step `s` is `!near[z] U (s & ...)`; on the last
+//!   step of the task (where the robot stays) it holds to the end: `F s & G !near[z]`;
 //! - alternatives are `|`, unordered groups are a conjunction of their sequences (or,
 //!   when something must follow them, a disjunction over their orders);
 //! - constraints are conjoined after the tasks: `G !near[z]`, `G(near[t] -> G !near[z])`,
@@ -186,6 +187,7 @@ impl Builder<'_> {
         match first {
             Item::Step(s) => {
                 let atom = self.step_atom(s)?;
+                let last = rest.is_empty() && cont.is_none();
                 let body = match self.items(rest, cont)? {
                     Some(r) => and(atom, r),
                     None => atom,
@@ -202,6 +204,14 @@ impl Builder<'_> {
                     });
                 }
                 let guard = guard.unwrap_or(Formula::Bool(true));
+                // The last step of the task: the robot stays there, so "without going near
+                // Y" holds to the end (`!y U (x & G !y)`, i.e. `F x & G !y`).
+                if last && matches!(s.kind, StepKind::Visit { .. } | StepKind::VisitSpeaker(_)) {
+                    return Ok(Some(and(
+                        unary(UnaryOp::Finally, body),
+                        unary(UnaryOp::Globally, guard),
+                    )));
+                }
                 Ok(Some(binary(BinaryOp::Until, guard, body)))
             }
             Item::Choice(alts) => {

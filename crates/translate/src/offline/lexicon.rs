@@ -312,6 +312,117 @@ pub fn singular(word: &str) -> String {
     word.strip_suffix('s').unwrap_or(word).to_owned()
 }
 
+/// Words that end a noun phrase when they follow its noun: adverbs and verbs that are
+/// never part of an object's name (`visit the kitchen repeatedly`, `the garage happens`,
+/// `the kitchen followed by ...`). Most `-ly` words are adverbs; the nouns and adjectives
+/// among them are listed as exceptions.
+pub fn ends_noun_phrase(word: &str) -> bool {
+    const NOT_ADVERBS: &[&str] = &[
+        "family",
+        "jelly",
+        "belly",
+        "lily",
+        "italy",
+        "assembly",
+        "supply",
+        "bully",
+        "holy",
+        "ugly",
+        "silly",
+        "curly",
+        "daily",
+        "early",
+        "friendly",
+        "lonely",
+        "lovely",
+        "elderly",
+        "chilly",
+        "oily",
+        "woolly",
+        "fly",
+        "butterfly",
+        "ply",
+        "anomaly",
+        "rally",
+        "tally",
+        "jolly",
+        "comply",
+        "reply",
+        "july",
+        "emily",
+        "kelly",
+        "billy",
+        "molly",
+        "sally",
+        "gully",
+        "pulley",
+        "trolly",
+        "dolly",
+        "polly",
+        "melly",
+        "holly",
+        "wobbly",
+        "bubbly",
+        "sparkly",
+        "fluffy",
+        "cuddly",
+        "weekly",
+        "monthly",
+        "yearly",
+        "nightly",
+        "hourly",
+        "wholly",
+        "lowly",
+        "costly",
+        "deadly",
+        "lively",
+        "manly",
+        "orderly",
+        "smelly",
+        "homely",
+        "kindly",
+        "likely",
+        "only",
+        "timely",
+        "unlikely",
+        "wooly",
+        "prickly",
+    ];
+    if word.len() > 4 && word.ends_with("ly") && !NOT_ADVERBS.contains(&word) {
+        return true;
+    }
+    matches!(
+        word,
+        "forever"
+            | "later"
+            | "sometime"
+            | "someday"
+            | "anymore"
+            | "often"
+            | "nonstop"
+            | "followed"
+            | "happens"
+            | "happened"
+            | "occurs"
+            | "occurred"
+            | "has"
+            | "is"
+            | "are"
+            | "gets"
+            | "first"
+            | "last"
+            | "next"
+            | "once"
+            | "twice"
+            | "thrice"
+            | "again"
+            | "more"
+            | "less"
+            | "ever"
+            | "being"
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,8 +14,8 @@
 
 use super::lexer::Token;
 use super::lexicon::{
-    SPATIAL, Spatial, is_adjective, is_commonsense_noun, is_function_word, is_surface, number,
-    ordinal, singular,
+    SPATIAL, Spatial, ends_noun_phrase, is_adjective, is_commonsense_noun, is_function_word,
+    is_surface, number, ordinal, singular,
 };
 use super::model::{
     Conjunct, Constraint, Dest, Entity, EntityId, Group, Item, Link, Note, NoteMeaning, Program,
@@ -144,6 +144,9 @@ pub struct Parser<'a> {
     pending_strict: Option<EntityId>,
     /// Noun phrases under construction (start, words, noun_from), for `one` anaphora.
     np_stack: Vec<(usize, Vec<String>, usize)>,
+    /// Global avoidances (phrase span, avoided entities, places visited when it was
+    /// said), checked against the visits added after it once the whole text is read.
+    pending_avoid: Vec<(Range<usize>, Vec<EntityId>, Vec<EntityId>)>,
 }
 
 impl<'a> Parser<'a> {
@@ -169,6 +172,7 @@ impl<'a> Parser<'a> {
             repeat_base: None,
             pending_strict: None,
             np_stack: Vec::new(),
+            pending_avoid: Vec::new(),
         }
     }
 
@@ -191,6 +195,20 @@ impl<'a> Parser<'a> {
                         dest: Dest::Speaker(span),
                     }),
                 ]);
+            }
+        }
+        let visited = self.visited();
+        for (span, targets, before) in &self.pending_avoid {
+            if targets
+                .iter()
+                .any(|t| visited.contains(t) && !before.contains(t))
+            {
+                return Err(TranslateError::NotUnderstood {
+                    text: self.input.get(span.clone()).unwrap_or_default().to_owned(),
+                    span: span.clone(),
+                    reason: "a place to avoid throughout is visited later; say when to avoid it"
+                        .into(),
+                });
             }
         }
         self.finish_sequence();
@@ -279,11 +297,13 @@ impl<'a> Parser<'a> {
         self.skip_fillers();
         let mut link = self.connector().unwrap_or(LinkKind::Then);
         loop {
+            self.refuse_forever()?;
             self.skip_fillers();
             if self.done() {
                 return Ok(());
             }
             self.clause_with_context(link)?;
+            self.refuse_forever()?;
             self.skip_fillers();
             if self.done() {
                 return Ok(());
@@ -296,6 +316,45 @@ impl<'a> Parser<'a> {
                 }
             }
         }
+    }
+
+    /// "keep visiting X", "visit X infinitely often", "again and again": a task repeated
+    /// forever has no finite plan (it is not co-safe), so it is refused, never shortened.
+    fn refuse_forever(&self) -> Result<()> {
+        const FOREVER: &[&[&str]] = &[
+            &["again", "and", "again"],
+            &["over", "and", "over"],
+            &["time", "and", "again"],
+            &["infinitely"],
+            &["indefinitely"],
+            &["repeatedly"],
+            &["continuously"],
+            &["continually"],
+            &["endlessly"],
+            &["perpetually"],
+            &["constantly"],
+            &["forever"],
+            &["infinite"],
+            &["keep", "visiting"],
+            &["keep", "going"],
+            &["keep", "moving"],
+            &["keep", "on"],
+            &["continue"],
+            &["do", "not", "stop"],
+            &["never", "stop"],
+            &["all", "the", "time"],
+            &["without", "stopping"],
+            &["without", "end"],
+            &["every", "time"],
+            &["whenever"],
+        ];
+        if self.at_any_from(0, FOREVER) {
+            return self.refuse(
+                self.pos,
+                "asks for something repeated forever or triggered every time; a plan is a finite task",
+            );
+        }
+        Ok(())
     }
 
     fn skip_fillers(&mut self) {
@@ -325,6 +384,14 @@ impl<'a> Parser<'a> {
             &["thank", "you"],
             &["instead"],
             &["robot"],
+            &["eventually"],
+            &["later"],
+            &["sometime", "later"],
+            &["sometime", "afterwards"],
+            &["sometime"],
+            &["at", "some", "point"],
+            &["in", "the", "future"],
+            &["along", "the", "way"],
         ]) {}
     }
 
@@ -359,6 +426,7 @@ impl<'a> Parser<'a> {
                 &["afterwards"],
                 &["afterward"],
                 &["next"],
+                &["followed", "by"],
                 &["finally"],
                 &["lastly"],
                 &["subsequently"],
@@ -523,7 +591,9 @@ impl<'a> Parser<'a> {
     }
 
     fn position_phrase_final(&mut self) -> Result<Option<Position>> {
-        if self.at(&["first"]) && (self.word(1).is_empty() || self.word(1) == ",") {
+        if self.at(&["first"])
+            && (self.word(1).is_empty() || matches!(self.word(1), "," | "then" | "and" | "before"))
+        {
             self.pos += 1;
             return Ok(Some(Position::Start));
         }
@@ -715,6 +785,15 @@ impl<'a> Parser<'a> {
         }
         if self.repeat_clause(start)? {
             return Ok(());
+        }
+        // "you can visit X", "you may go to Y": a permission, not a task.
+        if (self.at(&["you", "can"]) || self.at(&["you", "may"]))
+            && !matches!(
+                self.word(2),
+                "never" | "not" | "either" | "find" | "only" | "also" | "now"
+            )
+        {
+            return self.refuse(start, "a permission is not a task");
         }
         // Scope prefixes for avoidance: "after going to X, you must avoid Y".
         if let Some(scope) = self.scope_prefix()? {
@@ -1521,12 +1600,50 @@ impl<'a> Parser<'a> {
     }
 
     fn avoid_targets(&mut self, start: usize, scope: Option<Scope>) -> Result<()> {
-        let np = self.np_list(TOP, false)?;
+        // "do not visit X or Y": neither (a negated `or` list avoids every item).
+        let np = self.np_list(TOP, true)?;
         let mut targets = Vec::new();
         for np in np.items {
             targets.extend(self.entities_of(start, np)?);
         }
         self.frame = Some(Frame::Avoid);
+        // "do not visit X without visiting Y (first)": not X until Y.
+        let negated_start = matches!(
+            self.toks[start].text.as_str(),
+            "do" | "not" | "never" | "you"
+        );
+        if scope.is_none()
+            && negated_start
+            && self.at(&["without"])
+            && matches!(
+                self.word(1),
+                "visiting" | "going" | "first" | "passing" | "seeing"
+            )
+        {
+            self.pos += 1;
+            self.eat(&["first"]);
+            if !(self.eat_any(&[
+                &["visiting"],
+                &["going", "to"],
+                &["passing", "by"],
+                &["seeing"],
+            ])) {
+                return self.refuse(start, "cannot map what must come first");
+            }
+            let np = self.np(TOP)?;
+            let until = self.single_entity(start, np)?;
+            self.eat_any(&[&["first"], &["before"], &["beforehand"]]);
+            for &t in &targets {
+                self.prog
+                    .conjuncts
+                    .push(Conjunct::Constraint(Constraint::NotUntil {
+                        avoid: t,
+                        until,
+                    }));
+            }
+            self.note(start, "not before");
+            return Ok(());
+        }
         // "do not go to X until Y", "do not visit X before Y".
         if scope.is_none() && self.eat_any(&[&["until"], &["till"], &["before"], &["unless"]]) {
             self.eat_any(&[
@@ -1542,7 +1659,10 @@ impl<'a> Parser<'a> {
             ]);
             let np = self.np(TOP)?;
             let until = self.single_entity(start, np)?;
-            self.eat(&["first"]);
+            self.eat_any(&[&["first"], &["is", "visited"], &["has", "been", "visited"]]);
+            if self.at_any_from(0, &[&["happens"], &["has"], &["is"], &["occurs"]]) {
+                return self.refuse(start, "cannot map this event");
+            }
             for &t in &targets {
                 self.prog
                     .conjuncts
@@ -1554,7 +1674,8 @@ impl<'a> Parser<'a> {
             self.note(start, "not before");
             return Ok(());
         }
-        let scope = match scope {
+        let explicit = scope.is_some();
+        let mut scope = match scope {
             Some(s) => s,
             None => {
                 self.eat(&[","]);
@@ -1566,12 +1687,39 @@ impl<'a> Parser<'a> {
                 })
             }
         };
-        self.eat_any(&[
+        // "... you must not go to Y after that": avoided once the previous step is done.
+        let afterwards = self.eat_any(&[
             &["after", "that"],
             &["afterwards"],
+            &["afterward"],
             &["from", "then", "on"],
-            &["at", "all", "costs"],
+            &["from", "now", "on"],
+            &["any", "more"],
+            &["anymore"],
+            &["again"],
         ]);
+        self.eat_any(&[
+            &["at", "all", "costs"],
+            &["at", "any", "time"],
+            &["at", "all", "times"],
+            &["ever"],
+            &["forever"],
+        ]);
+        if afterwards && !explicit && scope == Scope::Global {
+            let Some(trigger) = self.last_visit_target() else {
+                return self.refuse(start, "nothing before this to avoid things after");
+            };
+            scope = Scope::After(trigger);
+        }
+        if scope == Scope::Global {
+            // Avoiding for the whole task a place that a later step visits is never what
+            // is meant ("keep away from X and then visit X"): refuse rather than plan
+            // the contradiction. (Avoiding a place already visited stays a contradiction
+            // the planner reports.)
+            let visited = self.visited();
+            self.pending_avoid
+                .push((self.span_from(start), targets.clone(), visited));
+        }
         self.apply_avoid(start, &targets, scope)
     }
 
@@ -2484,6 +2632,9 @@ impl<'a> Parser<'a> {
             if is_function_word(&w) && !noun_can {
                 break;
             }
+            if !words.is_empty() && ends_noun_phrase(&w) {
+                break;
+            }
             if is_commonsense_noun(&w) {
                 return self.refuse(start, "needs commonsense to know which object is meant");
             }
@@ -2533,7 +2684,10 @@ impl<'a> Parser<'a> {
             self.pos += 1;
             self.eat_any(&[&["the"], &["a"], &["an"], &["some"]]);
             let mut more = Vec::new();
-            while !self.word(0).is_empty() && !is_function_word(self.word(0)) && self.word(0) != ","
+            while !self.word(0).is_empty()
+                && !is_function_word(self.word(0))
+                && (more.is_empty() || !ends_noun_phrase(self.word(0)))
+                && self.word(0) != ","
             {
                 more.push(self.word(0).replace('-', "_").replace('\'', ""));
                 self.pos += 1;
@@ -2554,6 +2708,7 @@ impl<'a> Parser<'a> {
             loop {
                 while !self.word(0).is_empty()
                     && !is_function_word(self.word(0))
+                    && (more.is_empty() || !ends_noun_phrase(self.word(0)))
                     && self.word(0) != ","
                 {
                     more.push(self.word(0).replace('-', "_").replace('\'', ""));
