@@ -30,8 +30,9 @@ $(VENV)/.installed: pyproject.toml
 	$(VENV)/bin/pip install -q "maturin>=1.16,<2" "pytest>=8" "mcap>=1.2" "mcap-protobuf-support>=0.5" "numpy>=1.24" "mypy>=1.10"
 	touch $@
 
+# The README's `pip install .`, with cargo's dev profile so that it reuses the test build.
 py-build: $(VENV)/.installed
-	. $(VENV)/bin/activate && maturin develop --quiet
+	MATURIN_PEP517_ARGS="--profile dev" $(VENV)/bin/pip install -q --force-reinstall --no-deps .
 
 py-test: py-build
 	$(VENV)/bin/python -m pytest -q python/tests

@@ -173,11 +173,18 @@ impl SceneSpec {
 
     /// Sets the bounds to the smallest box holding every finite point of `points`, the
     /// objects' boxes (their centres when they have no size), the obstacle boxes and the
-    /// robot's start, grown by one voxel on every side: the bounds of a scene built by
-    /// [`crate::Scene::from_points`] when the caller does not know them.
+    /// robot's disc at its start, grown by one voxel on every side: the bounds of a scene
+    /// built by [`crate::Scene::from_points`] when the caller does not know them.
     pub fn fit_bounds(&mut self, points: &[[f64; 3]]) {
         let mut lo = self.robot.start;
         let mut hi = self.robot.start;
+        let r = self.robot.radius.unwrap_or(0.0).max(0.0);
+        if r.is_finite() {
+            lo[0] -= r;
+            lo[1] -= r;
+            hi[0] += r;
+            hi[1] += r;
+        }
         let mut grow = |p: [f64; 3]| {
             if p.iter().all(|v| v.is_finite()) {
                 for a in 0..3 {

@@ -680,7 +680,7 @@ fn fit_bounds_holds_points_objects_and_start_with_a_voxel_margin() {
     let (mut spec, _) = room_cloud();
     spec.fit_bounds(&[[0.5, 0.5, 0.0], [3.2, 2.0, 1.2], [f64::INFINITY, 0.0, 0.0]]);
     // Points span x 0.5..3.2, y 0.5..2.0, z 0..1.2; the mug (no size) is at (3, 1.5, 0.8);
-    // the start (1, 1.5, 0). Grown by 0.1.
+    // the robot's disc x 0.7..1.3, y 1.2..1.8. Grown by 0.1.
     let close = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
     assert!(
         close(spec.bounds.min, [0.4, 0.4, -0.1]),
@@ -689,6 +689,19 @@ fn fit_bounds_holds_points_objects_and_start_with_a_voxel_margin() {
     );
     assert!(
         close(spec.bounds.max, [3.3, 2.1, 1.3]),
+        "{:?}",
+        spec.bounds.max
+    );
+    // With the points alone near the start, the robot's disc sets the bounds.
+    spec.objects.clear();
+    spec.fit_bounds(&[[1.0, 1.5, 0.5]]);
+    assert!(
+        close(spec.bounds.min, [0.6, 1.1, -0.1]),
+        "{:?}",
+        spec.bounds.min
+    );
+    assert!(
+        close(spec.bounds.max, [1.4, 1.9, 0.6]),
         "{:?}",
         spec.bounds.max
     );

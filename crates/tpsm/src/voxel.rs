@@ -363,7 +363,9 @@ pub(crate) fn axis_cell(v: f64, origin: f64, res: f64, n: usize) -> Option<usize
     if !t.is_finite() || t < -SNAP_EPS || t > n as f64 + SNAP_EPS {
         return None;
     }
-    Some((t.max(0.0).floor() as usize).min(n - 1))
+    // `as` truncates toward zero, which is the floor for the non-negative `t.max(0.0)`
+    // (and needs no libm call on baseline x86-64).
+    Some((t.max(0.0) as usize).min(n - 1))
 }
 
 /// Half-open cell range `[lo, hi)` overlapped with positive length by `[min, max]`.
