@@ -402,60 +402,78 @@ impl Expander {
         }
     }
 
-    /// Simplifies the transitions read off one letter piece of an expansion: each is
-    /// `(promises, conjunction of obligations)`, a prime implicant of the rest of `T`.
-    /// Using cheap syntactic implication between obligations, an obligation implied by
-    /// another of the same conjunction is dropped (`Gp & GFp` is `Gp`), and so is a
-    /// transition whose target implies another's with no fewer promises
-    /// (`Gp | (Gp & Fq)` leaves `Gp`).
-    pub(crate) fn simplify_transitions(
+    /// Simplifies the transitions of one expansion, each `(promises, conjunction of
+    /// obligations, letters)`, by cheap syntactic implication between obligations: an
+    /// obligation implied by another of the same conjunction is dropped (`Gp & GFp` is
+    /// `Gp`), and a transition loses the letters on which another one dominates it
+    /// (no more promises and a target its own target implies: with `Gp | (Gp & Fq)`
+    /// only `Gp` remains).
+    pub(crate) fn simplify_guarded(
         &mut self,
-        items: Vec<(Vec<u32>, Vec<Lit>)>,
-    ) -> Vec<(Vec<u32>, Vec<Lit>)> {
+        items: Vec<(Vec<u32>, Vec<Lit>, Ref)>,
+    ) -> Vec<(Vec<u32>, Vec<Lit>, Ref)> {
         if self.implied_by.is_none() {
             let table = self.implication_table();
             self.implied_by = Some(table);
         }
         let imp = self.implied_by.as_ref().expect("invariant: just built");
-        if imp.is_empty() {
-            return items;
-        }
         let base = self.next_base;
         let ix = |v: u32| (v - base) as usize;
-        let reduced: Vec<(Vec<u32>, Vec<Lit>)> = items
+        let implies = |f: u32, g: u32| !imp.is_empty() && imp[ix(f)][ix(g)];
+        // Drop obligations implied inside a conjunction, then merge equal keys.
+        let mut keyed: FxHashMap<(Vec<u32>, Vec<Lit>), Ref> = FxHashMap::default();
+        let mut order: Vec<(Vec<u32>, Vec<Lit>)> = Vec::new();
+        for (p, c, g) in items {
+            let c2: Vec<Lit> = c
+                .iter()
+                .copied()
+                .filter(|&(g, pos)| {
+                    !pos || !c
+                        .iter()
+                        .any(|&(f, fp)| fp && f != g && implies(f, g) && !(implies(g, f) && g < f))
+                })
+                .collect();
+            let key = (p, c2);
+            match keyed.get_mut(&key) {
+                Some(r) => *r = self.bdd.or(*r, g),
+                None => {
+                    keyed.insert(key.clone(), g);
+                    order.push(key);
+                }
+            }
+        }
+        let items: Vec<(Vec<u32>, Vec<Lit>, Ref)> = order
             .into_iter()
-            .map(|(p, c)| {
-                let c2 = c
-                    .iter()
-                    .copied()
-                    .filter(|&(g, pos)| {
-                        !pos || !c.iter().any(|&(f, fp)| {
-                            fp && f != g && imp[ix(f)][ix(g)] && !(imp[ix(g)][ix(f)] && g < f)
-                        })
-                    })
-                    .collect();
-                (p, c2)
+            .map(|k| {
+                let g = keyed[&k];
+                (k.0, k.1, g)
             })
             .collect();
-        // `c` implies `d` when each obligation of `d` is implied by one of `c`.
         let stronger = |c: &[Lit], d: &[Lit]| {
             d.iter().all(|&(g, gp)| {
                 c.iter()
-                    .any(|&(f, fp)| f == g && fp == gp || (fp && gp && imp[ix(f)][ix(g)]))
+                    .any(|&(f, fp)| f == g && fp == gp || (fp && gp && implies(f, g)))
             })
         };
         let subset = |a: &[u32], b: &[u32]| a.iter().all(|x| b.contains(x));
-        let dominates = |d: &(Vec<u32>, Vec<Lit>), c: &(Vec<u32>, Vec<Lit>)| {
+        let dominates = |d: &(Vec<u32>, Vec<Lit>, Ref), c: &(Vec<u32>, Vec<Lit>, Ref)| {
             subset(&d.0, &c.0) && stronger(&c.1, &d.1)
         };
-        let mut out: Vec<(Vec<u32>, Vec<Lit>)> = Vec::with_capacity(reduced.len());
-        for (i, c) in reduced.iter().enumerate() {
-            let dominated = reduced
-                .iter()
-                .enumerate()
-                .any(|(j, d)| j != i && dominates(d, c) && (!dominates(c, d) || j < i));
-            if !dominated && !out.contains(c) {
-                out.push(c.clone());
+        let mut out = Vec::with_capacity(items.len());
+        for (i, c) in items.iter().enumerate() {
+            let mut dom = FALSE;
+            for (j, d) in items.iter().enumerate() {
+                if j != i && dominates(d, c) && (!dominates(c, d) || j < i) {
+                    dom = self.bdd.or(dom, d.2);
+                }
+            }
+            let g = if dom == FALSE {
+                c.2
+            } else {
+                self.bdd.diff(c.2, dom)
+            };
+            if g != FALSE {
+                out.push((c.0.clone(), c.1.clone(), g));
             }
         }
         out

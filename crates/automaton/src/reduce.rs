@@ -389,7 +389,7 @@ fn some_letter(bdd: &Bdd, g: Ref) -> Letter {
 /// or `None` when the powerset outgrows `limit` states. Correct when `L(aut)` is an
 /// obligation language.
 pub(crate) fn wdba(bdd: &mut Bdd, aut: &Aut, limit: usize) -> Option<Dba> {
-    const PART_LIMIT: usize = 4096;
+    let part_limit = 4 * limit;
     let mut index: FxHashMap<Vec<usize>, usize> = FxHashMap::default();
     let mut sets: Vec<Vec<usize>> = vec![vec![0]];
     index.insert(vec![0], 0);
@@ -423,7 +423,7 @@ pub(crate) fn wdba(bdd: &mut Bdd, aut: &Aut, limit: usize) -> Option<Dba> {
                     next.push((without, set));
                 }
             }
-            if next.len() > PART_LIMIT {
+            if next.len() > part_limit {
                 return None;
             }
             parts = next;

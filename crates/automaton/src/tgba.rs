@@ -98,7 +98,9 @@ impl<A: Clone + Ord + Display> Tgba<A> {
                 aut = again;
             }
             let trusted = exp.store.is_obligation(root);
-            if aut.len() > 1 {
+            // Without a syntactic guarantee the WDBA is only worth trying (it must then
+            // pass two product checks) on small automata.
+            if aut.len() > 1 && (trusted || aut.len() <= 64) {
                 let limit = 4 * aut.len() + 16;
                 if let Some(dba) = reduce::wdba(&mut exp.bdd, &aut, limit) {
                     let mut w = dba.to_aut(false);
@@ -209,45 +211,45 @@ fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
     while q < residuals.len() {
         let s = residuals[q];
         let t = exp.compose(s);
-        let by_letter = exp.split(t, n_atoms);
+        // Each cube of the irredundant cover of `T` (monotone in the promise and
+        // obligation variables) is a transition: letters, promises, a conjunction of
+        // obligations (TGBA states are conjunctions; disjunctions give
+        // nondeterminism). The cover contains every transition with minimal promises
+        // and weakest target; the others are pruned as dominated.
+        let mut items: Vec<(Vec<u32>, Vec<Lit>, Ref)> = Vec::new();
+        for cube in exp.bdd.isop(t) {
+            let mut letter = Vec::new();
+            let mut promised = Vec::new();
+            let mut conj = Vec::new();
+            for (v, pos) in cube {
+                if v < n_atoms {
+                    letter.push((v, pos));
+                } else if v < exp.next_base {
+                    if pos {
+                        promised.push(v - exp.promise_base);
+                    }
+                } else {
+                    conj.push((v, pos));
+                }
+            }
+            let g = exp.bdd.sorted_cube(&letter);
+            items.push((promised, conj, g));
+        }
         // (target, marks) -> guard
         let mut merged: FxHashMap<(usize, Vec<usize>), Ref> = FxHashMap::default();
-        for &(ag, rest) in by_letter.iter() {
-            if rest == FALSE {
-                continue;
+        for (promised, conj, ag) in exp.simplify_guarded(items) {
+            let state = exp.bdd.cube(&conj);
+            let next = residuals.len();
+            let key = exp.compose(state);
+            let target = *index.entry(key).or_insert(next);
+            if target == next {
+                residuals.push(state);
             }
-            // Each prime implicant of the (monotone) rest is one transition: its
-            // promise literals (minimal) and its conjunction of obligations. TGBA
-            // states are conjunctions; a disjunctive rest gives nondeterminism.
-            let items: Vec<(Vec<u32>, Vec<Lit>)> = exp
-                .bdd
-                .isop(rest)
-                .into_iter()
-                .map(|cube| {
-                    let (promises, conj): (Vec<Lit>, Vec<Lit>) =
-                        cube.into_iter().partition(|&(v, _)| v < exp.next_base);
-                    let promised = promises
-                        .into_iter()
-                        .filter(|&(_, pos)| pos)
-                        .map(|(v, _)| v - exp.promise_base)
-                        .collect();
-                    (promised, conj)
-                })
+            let marks: Vec<usize> = (0..k)
+                .filter(|&m| !promised.iter().any(|&p| p as usize == m))
                 .collect();
-            for (promised, conj) in exp.simplify_transitions(items) {
-                let state = exp.bdd.cube(&conj);
-                let next = residuals.len();
-                let key = exp.compose(state);
-                let target = *index.entry(key).or_insert(next);
-                if target == next {
-                    residuals.push(state);
-                }
-                let marks: Vec<usize> = (0..k)
-                    .filter(|&m| !promised.iter().any(|&p| p as usize == m))
-                    .collect();
-                let g = merged.entry((target, marks)).or_insert(FALSE);
-                *g = exp.bdd.or(*g, ag);
-            }
+            let g = merged.entry((target, marks)).or_insert(FALSE);
+            *g = exp.bdd.or(*g, ag);
         }
         raw_edges.push(undominated(&mut exp.bdd, merged.into_iter().collect()));
         q += 1;

@@ -57,3 +57,111 @@ proptest! {
         prop_assert!(equivalent(&a, &limp_ltl::to_nnf(&a)).is_equal());
     }
 }
+
+/// Every lasso word over `atoms` with a prefix of at most `max_prefix` letters and a
+/// cycle of 1 to `max_cycle` letters.
+fn all_lassos(atoms: &[Atom], max_prefix: usize, max_cycle: usize) -> Vec<Lasso<BTreeSet<Atom>>> {
+    let letters: Vec<BTreeSet<Atom>> = (0..(1usize << atoms.len()))
+        .map(|m| {
+            (0..atoms.len())
+                .filter(|i| m >> i & 1 == 1)
+                .map(|i| atoms[i].clone())
+                .collect()
+        })
+        .collect();
+    let words = |len: usize| -> Vec<Vec<BTreeSet<Atom>>> {
+        let mut out = vec![Vec::new()];
+        for _ in 0..len {
+            out = out
+                .into_iter()
+                .flat_map(|w| {
+                    letters.iter().map(move |l| {
+                        let mut w2 = w.clone();
+                        w2.push(l.clone());
+                        w2
+                    })
+                })
+                .collect();
+        }
+        out
+    };
+    let mut out = Vec::new();
+    for p in 0..=max_prefix {
+        for c in 1..=max_cycle {
+            for prefix in words(p) {
+                for cycle in words(c) {
+                    out.push(Lasso::new(prefix.clone(), cycle).unwrap());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The pattern formulas on which the reductions fire (WDBA minimisation verified by
+/// products, syntactic obligations, simulation, implication pruning), checked on every
+/// short lasso word.
+#[test]
+fn reduced_automata_of_patterns_match_semantics_exhaustively() {
+    let cases = [
+        // (formula, expected acceptance "WDBA" or not, most states)
+        (
+            "Fp0 -> (((p1 & X(!p0 U p2)) -> X(!p0 U (p2 & Fp3))) U p0)",
+            true,
+            6,
+        ),
+        (
+            "Fp0 -> (!p0 U (p0 & (!p1 W (p1 W (!p1 W (p1 W G!p1))))))",
+            true,
+            6,
+        ),
+        ("!(Gp0 | Gp2 | (G(p0 | FGp1) & G(p2 | FG!p1)))", true, 4),
+        ("(p0 & Xp1) R X(((p2 U p3) R p0) U (p2 R p0))", false, 5),
+        ("(GFp1 | FGp2) & (GFp2 | FGp3)", false, 6),
+        ("G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2))))))", false, 5),
+        ("Fp0 & F!p0", true, 4),
+        ("F(p0 & F(p1 & Fp2))", true, 4),
+        ("G(p0 -> Fp1) & ((Xp0 U Xp1) | !X(p0 U p1))", false, 7),
+    ];
+    for (text, wdba, most) in cases {
+        let f = limp_ltl::parse(text).unwrap();
+        let t = Tgba::new(&f);
+        assert_eq!(
+            t.acceptance_names() == ["WDBA"],
+            wdba,
+            "{text}: {:?}",
+            t.acceptance_names()
+        );
+        assert!(
+            t.state_count() <= most,
+            "{text}: {} states",
+            t.state_count()
+        );
+        let atoms: Vec<Atom> = t.atoms().to_vec();
+        let (prefix, cycle) = if atoms.len() <= 3 { (2, 2) } else { (1, 2) };
+        for w in all_lassos(&atoms, prefix, cycle) {
+            let (p, c) = (letters(&t, w.prefix()), letters(&t, w.cycle()));
+            assert_eq!(t.accepts(&p, &c), satisfies(&f, &w), "{text} on {w:?}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Larger random formulas than above, so that simulation, implication pruning and
+    /// the WDBA check (products with the negation) get exercised.
+    #[test]
+    fn reduced_tgba_accepts_iff_formula_holds(
+        (f, ws) in (2usize..=4).prop_flat_map(|n| (strategy::plain_formula(n, 6, 20), proptest::collection::vec(strategy::lasso(strategy::props(n), 3, 4), 16)))
+    ) {
+        let t = Tgba::new(&f);
+        let ba = t.degeneralize();
+        for w in &ws {
+            let (p, c) = (letters(&t, w.prefix()), letters(&t, w.cycle()));
+            let want = satisfies(&f, w);
+            prop_assert_eq!(t.accepts(&p, &c), want, "formula {} word {:?}", f, w);
+            prop_assert_eq!(ba.accepts(&p, &c), want, "BA of {} on {:?}", f, w);
+        }
+    }
+}
