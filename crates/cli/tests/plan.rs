@@ -1,0 +1,232 @@
+//! `limp plan` and `limp verify` end to end on every fixture scene: the plan JSON, the
+//! SVG and the plan MCAP are written, the plan verifies against the plan MCAP, tampered
+//! plans are rejected (exit 1 with the reason), infeasible requests exit 1 naming the
+//! subgoal without writing anything, and bad input exits 2 naming what is wrong.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../fixtures/scenes/{name}.json"))
+}
+
+fn limp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_limp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8(bytes.to_vec()).unwrap()
+}
+
+/// One task per fixture scene, covering the task types.
+const TASKS: [(&str, &str); 5] = [
+    (
+        "lab_lounge",
+        "F(near[green_plush_toy] & F(pick[green_plush_toy] & F(near[whiteboard::isinfrontof(green_plush_toy)] & F release[green_plush_toy, whiteboard::isinfrontof(green_plush_toy)]))) & G !near[red_sofa]",
+    ),
+    (
+        "office_floor",
+        "F(near[front_desk] & F(near[staircase] & F near[classroom])) & G !near[purple_elevator]",
+    ),
+    (
+        "kitchen_lounge",
+        "F(pick[coke_can] & (!near[grey_sofa] U release[coke_can, sink]))",
+    ),
+    ("home", "F near[toilet] & F near[fridge] & F near[bed]"),
+    (
+        "apartment",
+        "F(near[bed] & F(near[kettle] | near[stove])) & F near[front_door]",
+    ),
+];
+
+#[test]
+fn every_fixture_scene_plans_verifies_and_writes_all_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scene, formula) in TASKS {
+        let json = dir.path().join(format!("{scene}.json"));
+        let svg = dir.path().join(format!("{scene}.svg"));
+        let mcap = dir.path().join(format!("{scene}.mcap"));
+        let map = fixture(scene);
+        let out = limp(&[
+            "plan",
+            "--map",
+            map.to_str().unwrap(),
+            "--ltl",
+            formula,
+            "--output",
+            json.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+            "--mcap-out",
+            mcap.to_str().unwrap(),
+        ]);
+        let stdout = text(&out.stdout);
+        assert!(out.status.success(), "{scene}: {}", text(&out.stderr));
+        assert!(stdout.contains("verified: yes"), "{scene}: {stdout}");
+        let plan: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(plan["verified"], true);
+        assert_eq!(plan["scene"], scene);
+        // Every step of the summary is listed, numbered.
+        let steps = plan["steps"].as_array().unwrap();
+        for k in 1..=steps.len() {
+            assert!(stdout.contains(&format!("  {k}. ")), "{scene}: {stdout}");
+        }
+        assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+        // The plan MCAP is a scene: the plan verifies against it.
+        let v = limp(&[
+            "verify",
+            "--plan",
+            json.to_str().unwrap(),
+            "--map",
+            mcap.to_str().unwrap(),
+        ]);
+        assert!(v.status.success(), "{scene}: {}", text(&v.stderr));
+    }
+}
+
+/// Plans the lab-lounge task and returns (dir, plan JSON path, plan).
+fn lab_plan() -> (tempfile::TempDir, PathBuf, Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plan.json");
+    let map = fixture("lab_lounge");
+    let out = limp(&[
+        "plan",
+        "--map",
+        map.to_str().unwrap(),
+        "--ltl",
+        TASKS[0].1,
+        "--output",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let plan = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (dir, json, plan)
+}
+
+fn verify(plan: &Value, dir: &Path) -> Output {
+    let path = dir.join("tampered.json");
+    std::fs::write(&path, serde_json::to_string(plan).unwrap()).unwrap();
+    let map = fixture("lab_lounge");
+    limp(&[
+        "verify",
+        "--plan",
+        path.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn verify_rejects_tampered_plans_with_the_reason() {
+    let (dir, _, plan) = lab_plan();
+    assert!(verify(&plan, dir.path()).status.success());
+
+    // The pick removed: releasing needs a held object.
+    let mut no_pick = plan.clone();
+    no_pick["steps"].as_array_mut().unwrap().remove(1);
+    let out = verify(&no_pick, dir.path());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!text(&out.stderr).is_empty());
+
+    // The last step removed: the task is unfinished.
+    let mut unfinished = plan.clone();
+    unfinished["steps"].as_array_mut().unwrap().pop();
+    let out = verify(&unfinished, dir.path());
+    assert_eq!(out.status.code(), Some(1));
+
+    // A waypoint moved into the red sofa (10, 2.2), which the formula forbids and which
+    // is an obstacle.
+    let mut through = plan.clone();
+    let path = through["steps"][0]["path"].as_array_mut().unwrap();
+    let last = path.len() - 1;
+    path.insert(last, serde_json::json!([10.0, 2.2, 0.0]));
+    let out = verify(&through, dir.path());
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
+}
+
+#[test]
+fn infeasible_requests_exit_1_naming_the_subgoal_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plan.json");
+    let map = fixture("lab_lounge");
+    // Reach the red sofa without ever being near it.
+    let out = limp(&[
+        "plan",
+        "--map",
+        map.to_str().unwrap(),
+        "--ltl",
+        "F near[red_sofa] & G !near[red_sofa]",
+        "--output",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("no plan") || err.contains("no accepting"),
+        "{err}"
+    );
+    assert!(!json.exists());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = fixture("lab_lounge");
+    let map = map.to_str().unwrap();
+
+    let out = limp(&["plan", "--map", map, "--ltl", "F near[sofa] &"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains('^'), "{}", text(&out.stderr));
+
+    let out = limp(&[
+        "plan",
+        "--map",
+        "/nonexistent/scene.json",
+        "--ltl",
+        "F near[sofa]",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("/nonexistent/scene.json"));
+
+    let out = limp(&["plan", "--map", map, "--ltl", "F near[unicorn]"]);
+    assert_ne!(out.status.code(), Some(0));
+    assert!(
+        text(&out.stderr).contains("unicorn"),
+        "{}",
+        text(&out.stderr)
+    );
+
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, r#"{"formula": 3}"#).unwrap();
+    let out = limp(&["verify", "--plan", bad.to_str().unwrap(), "--map", map]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("bad.json"),
+        "{}",
+        text(&out.stderr)
+    );
+
+    let nowhere = dir.path().join("missing/plan.json");
+    let out = limp(&[
+        "plan",
+        "--map",
+        map,
+        "--ltl",
+        "F near[red_sofa]",
+        "--output",
+        nowhere.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("missing"),
+        "{}",
+        text(&out.stderr)
+    );
+}
