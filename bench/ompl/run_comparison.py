@@ -3,7 +3,8 @@
 
 Runs both planners on the same problem, sample count and seed, interleaved (so that
 machine load affects both alike), and prints a markdown table of medians over the
-seeds: solve time, cost, cost / reference, success, peak RSS.
+seeds: solve time, cost, cost / reference, the ratio of mean costs, success, peak RSS,
+and the 1-minute load average seen during the run.
 
 Usage:
   python3 bench/ompl/run_comparison.py --limp 'target/release/limp fmt' \
@@ -47,6 +48,7 @@ def main():
     args = ap.parse_args()
     raw = open(args.raw, "w") if args.raw else None
     rows = []
+    loads = [os.getloadavg()[0]]
     for path in sorted(glob.glob(os.path.join(args.problems, "*.json"))):
         prob = json.load(open(path))
         ref = prob.get("reference", {}).get("cost")
@@ -73,15 +75,21 @@ def main():
                     "succ": sum(1 for r in rs if r["success"]),
                     "rss": med([r.get("peak_rss_kib") for r in rs]),
                     "cc": med([r.get("collision_checks") for r in rs]),
+                    "mean_cost": (statistics.mean([r["cost"] for r in rs if r["success"]])
+                                  if any(r["success"] for r in rs) else None),
                 }
             rows.append(row)
+            loads.append(os.getloadavg()[0])
             l, o = row["limp"], row["ompl"]
             print(f"{row['problem']} n={n}: limp {l['ms']:.1f} ms cost {l['cost']} | "
                   f"ompl {o['ms']:.1f} ms cost {o['cost']}", file=sys.stderr, flush=True)
     runs = len(args.seeds)
+    print(f"load average (1 min) during the run: min {min(loads):.1f}, median "
+          f"{statistics.median(loads):.1f}, max {max(loads):.1f}")
+    print()
     print(f"| problem | n | ref cost | limp ms | OMPL ms | speed-up | limp cost (/ref) | OMPL cost (/ref) "
-          f"| success limp/OMPL | peak RSS limp/OMPL MiB |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          f"| mean cost limp/OMPL | success limp/OMPL | peak RSS limp/OMPL MiB |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for row in rows:
         l, o, ref = row["limp"], row["ompl"], row["ref"]
         def c(x):
@@ -89,8 +97,10 @@ def main():
                 return "-"
             return f"{x['cost']:.3f} ({x['cost'] / ref:.4f})" if ref else f"{x['cost']:.3f}"
         speed = o["ms"] / l["ms"] if l["ms"] else float("nan")
+        mr = (f"{l['mean_cost'] / o['mean_cost']:.4f}"
+              if l["mean_cost"] and o["mean_cost"] else "-")
         print(f"| {row['problem']} | {row['n']} | {ref:.3f} | {l['ms']:.1f} | {o['ms']:.1f} | {speed:.1f}x "
-              f"| {c(l)} | {c(o)} | {l['succ']}/{runs} / {o['succ']}/{runs} "
+              f"| {c(l)} | {c(o)} | {mr} | {l['succ']}/{runs} / {o['succ']}/{runs} "
               f"| {l['rss'] / 1024:.1f} / {o['rss'] / 1024:.1f} |")
 
 

@@ -70,37 +70,43 @@ pub fn check_motion_discrete(
     b: &[f64],
     resolution: f64,
     scratch: &mut [f64],
-    mut valid: impl FnMut(&[f64]) -> bool,
+    valid: impl FnMut(&[f64]) -> bool,
 ) -> bool {
-    let len2: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    // Fixed-size fast paths for the usual dimensions (the same states, in the same order).
+    match (a.len(), b.len(), scratch.len()) {
+        (2, 2, 2) => check_fixed::<2>(a, b, resolution, scratch, valid),
+        (3, 3, 3) => check_fixed::<3>(a, b, resolution, scratch, valid),
+        _ => check_dyn(a, b, resolution, scratch, valid),
+    }
+}
+
+/// The number of segments `m` of a motion of squared length `len2`, if there are interior
+/// states to check (`m >= 2`).
+#[inline]
+fn segments(len2: f64, resolution: f64) -> Option<usize> {
     let segments = (len2.sqrt() / resolution).ceil();
     if !(segments.is_finite()) || segments < 2.0 {
-        return true;
+        return None;
     }
     #[allow(
         clippy::cast_possible_truncation,
         clippy::cast_sign_loss,
         reason = "segments >= 2 and finite"
     )]
-    let m = segments as usize;
-    let inv = 1.0 / segments;
-    // step = largest power of two < m; visit odd multiples of step, then step/2, ...
+    Some(segments as usize)
+}
+
+/// Calls `visit(i)` for `i = 1..m` in bisection order (odd multiples of the largest power
+/// of two below `m`, then of half of it, ...); stops at the first `false`.
+#[inline]
+fn bisection(m: usize, mut visit: impl FnMut(usize) -> bool) -> bool {
     let mut step = m.next_power_of_two() / 2;
-    if step == 0 {
-        return true;
-    }
     let mut first = true;
     while step >= 1 {
-        let start = step;
         let stride = if first { step } else { 2 * step };
-        let mut i = start;
+        let mut i = step;
         while i < m {
-            #[allow(clippy::cast_precision_loss, reason = "i < m, small")]
-            let t = i as f64 * inv;
-            for k in 0..scratch.len() {
-                scratch[k] = a[k] + t * (b[k] - a[k]);
-            }
-            if !valid(scratch) {
+            if !visit(i) {
                 return false;
             }
             i += stride;
@@ -109,6 +115,61 @@ pub fn check_motion_discrete(
         step /= 2;
     }
     true
+}
+
+fn check_fixed<const N: usize>(
+    a: &[f64],
+    b: &[f64],
+    resolution: f64,
+    scratch: &mut [f64],
+    mut valid: impl FnMut(&[f64]) -> bool,
+) -> bool {
+    let mut pa = [0.0; N];
+    let mut d = [0.0; N];
+    let mut len2 = 0.0;
+    for k in 0..N {
+        pa[k] = a[k];
+        d[k] = b[k] - a[k];
+        len2 += d[k] * d[k];
+    }
+    let Some(m) = segments(len2, resolution) else {
+        return true;
+    };
+    #[allow(clippy::cast_precision_loss, reason = "m is small")]
+    let inv = 1.0 / m as f64;
+    let mut p = [0.0; N];
+    bisection(m, |i| {
+        #[allow(clippy::cast_precision_loss, reason = "i < m, small")]
+        let t = i as f64 * inv;
+        for k in 0..N {
+            p[k] = pa[k] + t * d[k];
+        }
+        scratch[..N].copy_from_slice(&p);
+        valid(&scratch[..N])
+    })
+}
+
+fn check_dyn(
+    a: &[f64],
+    b: &[f64],
+    resolution: f64,
+    scratch: &mut [f64],
+    mut valid: impl FnMut(&[f64]) -> bool,
+) -> bool {
+    let len2: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let Some(m) = segments(len2, resolution) else {
+        return true;
+    };
+    #[allow(clippy::cast_precision_loss, reason = "m is small")]
+    let inv = 1.0 / m as f64;
+    bisection(m, |i| {
+        #[allow(clippy::cast_precision_loss, reason = "i < m, small")]
+        let t = i as f64 * inv;
+        for k in 0..scratch.len() {
+            scratch[k] = a[k] + t * (b[k] - a[k]);
+        }
+        valid(scratch)
+    })
 }
 
 #[cfg(test)]
@@ -132,6 +193,29 @@ mod tests {
                 let want = (i + 1) as f64 * len / m as f64;
                 assert!((v - want).abs() < 1e-12);
             }
+        }
+    }
+
+    #[test]
+    fn fixed_size_paths_visit_the_same_states_as_the_generic_one() {
+        let cases: [(&[f64], &[f64]); 4] = [
+            (&[0.1, 0.2], &[0.7, -0.4]),
+            (&[0.0, 0.0], &[0.0, 0.0]),
+            (&[0.3, 0.1, 2.0], &[-0.2, 0.5, 1.1]),
+            (&[1.0, 1.0, 1.0], &[1.0, 1.0, 1.07]),
+        ];
+        for (a, b) in cases {
+            let (mut fixed, mut generic) = (Vec::new(), Vec::new());
+            let mut s = vec![0.0; a.len()];
+            check_motion_discrete(a, b, 0.05, &mut s, |p| {
+                fixed.push(p.to_vec());
+                true
+            });
+            check_dyn(a, b, 0.05, &mut s, |p| {
+                generic.push(p.to_vec());
+                true
+            });
+            assert_eq!(fixed, generic);
         }
     }
 
