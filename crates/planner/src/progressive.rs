@@ -21,7 +21,7 @@ use limp_fmt_star::{
 };
 use limp_ltl::{Atom, Formula};
 use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc, Tpsm};
-use nalgebra::Point2;
+use nalgebra::{Point2, Point3};
 use std::collections::VecDeque;
 
 use crate::error::{Error, Result};
@@ -41,6 +41,20 @@ pub struct Environment<'a> {
     pub z: f64,
     /// The robot's disc footprint radius, metres.
     pub radius: f64,
+}
+
+impl<'a> Environment<'a> {
+    /// A robot with a disc footprint of `radius` standing at `start` (map frame; `z` is
+    /// the floor it stands on) on `grid`.
+    #[must_use]
+    pub fn new(grid: &'a NavGrid, start: Point3<f64>, radius: f64) -> Self {
+        Self {
+            grid,
+            start: Point2::new(start.x, start.y),
+            z: start.z,
+            radius,
+        }
+    }
 }
 
 /// Planner settings (documented defaults).
@@ -299,6 +313,17 @@ enum Move {
     Release { place: usize },
 }
 
+impl Move {
+    /// The instance the skill acts on (`None` for navigation).
+    fn target(self) -> Option<usize> {
+        match self {
+            Self::Navigate => None,
+            Self::Pick { instance } => Some(instance),
+            Self::Release { place } => Some(place),
+        }
+    }
+}
+
 /// A failed navigation attempt.
 enum NavFailure {
     /// The TPSM has no goal cell.
@@ -487,11 +512,7 @@ impl Search<'_, '_> {
         excluded: &[Point2<f64>],
     ) -> std::result::Result<Attempted, Failed> {
         let subgoal = self.task.subgoal(from, to).english;
-        let target = match mv {
-            Move::Navigate => None,
-            Move::Pick { instance } => Some(instance),
-            Move::Release { place } => Some(place),
-        };
+        let target = mv.target();
         let mut steps = Vec::new();
         let mut run = run.clone();
         let mut end = pose;
@@ -570,11 +591,7 @@ impl Search<'_, '_> {
         let (mut discs, always) = self.world.discs(&run.carry);
         // A pseudo-atom marking the skill target's disc.
         let marker = self.task.atoms().len();
-        let target = match mv {
-            Move::Pick { instance } => Some(instance),
-            Move::Release { place } => Some(place),
-            Move::Navigate => None,
-        };
+        let target = mv.target();
         if let Some(t) = target {
             if let Some(center) = self.world.position(t, &run.carry) {
                 discs.push(NearDisc {

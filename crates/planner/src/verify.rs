@@ -204,16 +204,7 @@ pub fn verify(
                         ),
                     });
                 }
-                if !world.is_near(pose, t, &run.carry) {
-                    return Err(Violation::Precondition {
-                        step: number,
-                        what: format!(
-                            "`{}` is out of reach (farther than θ = {:.2} m)",
-                            world.id(t),
-                            world.theta()
-                        ),
-                    });
-                }
+                in_reach(world, &run, pose, t, number)?;
                 run.pick(task, world, t, pose);
                 check_point(&run, pose, number)?;
             }
@@ -228,16 +219,7 @@ pub fn verify(
                         what: "cannot release: the robot holds nothing".to_string(),
                     });
                 }
-                if !world.is_near(pose, t, &run.carry) {
-                    return Err(Violation::Precondition {
-                        step: number,
-                        what: format!(
-                            "`{}` is out of reach (farther than θ = {:.2} m)",
-                            world.id(t),
-                            world.theta()
-                        ),
-                    });
-                }
+                in_reach(world, &run, pose, t, number)?;
                 run.release(task, world, t, pose);
                 check_point(&run, pose, number)?;
             }
@@ -284,4 +266,25 @@ fn check_target(
         }
     }
     Ok(())
+}
+
+/// A skill's precondition: its target is within θ of the robot.
+fn in_reach(
+    world: &World<'_>,
+    run: &Run,
+    pose: Point2<f64>,
+    target: usize,
+    step: usize,
+) -> std::result::Result<(), Violation> {
+    if world.is_near(pose, target, &run.carry) {
+        return Ok(());
+    }
+    Err(Violation::Precondition {
+        step,
+        what: format!(
+            "`{}` is out of reach (farther than θ = {:.2} m)",
+            world.id(target),
+            world.theta()
+        ),
+    })
 }

@@ -9,7 +9,6 @@ use limp_planner::{Environment, Plan, PlanOutcome, PlannerConfig};
 use limp_scene_io::Scene;
 use limp_translate::llm::{LlmConfig, LlmTranslator};
 use limp_translate::{OfflineTranslator, Translator};
-use nalgebra::Point2;
 use numpy::{IntoPyArray, PyArray2, ndarray::Array2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -21,13 +20,7 @@ use crate::scene::{PyScene, frame_arg, thresholds_arg, thresholds_items};
 
 /// The planning environment of a scene, as `limp plan` builds it.
 fn environment(scene: &Scene) -> Environment<'_> {
-    let start = scene.robot().start;
-    Environment {
-        grid: scene.nav_grid(),
-        start: Point2::new(start.x, start.y),
-        z: start.z,
-        radius: scene.robot_radius(),
-    }
+    Environment::new(scene.nav_grid(), scene.robot().start, scene.robot_radius())
 }
 
 fn translate_text(py: Python<'_>, instruction: &str, translator: &str) -> PyResult<Formula<Atom>> {

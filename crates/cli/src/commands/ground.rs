@@ -60,12 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
         anyhow::Error::msg(render_parse_error(&args.crd, &err))
             .context("the referent descriptor does not parse")
     })?;
-    let mut config = ComparatorConfig::default();
-    for assignment in &args.comparator_threshold {
-        config
-            .set_from_str(assignment)
-            .context("bad --comparator-threshold")?;
-    }
+    let config = comparator_config(&args.comparator_threshold)?;
     let scene = load_scene(&args.map)?;
     let map = scene.semantic_map();
     let frame = args.frame.in_scene(&scene);
@@ -93,6 +88,18 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             Ok(Status::NoAnswer)
         }
     }
+}
+
+/// The comparator thresholds of `--comparator-threshold NAME=VALUE` (repeatable) over the
+/// defaults.
+pub fn comparator_config(assignments: &[String]) -> anyhow::Result<ComparatorConfig> {
+    let mut config = ComparatorConfig::default();
+    for assignment in assignments {
+        config
+            .set_from_str(assignment)
+            .context("bad --comparator-threshold")?;
+    }
+    Ok(config)
 }
 
 /// Reads a scene MCAP, or a scene spec when the file name ends in `.json`.

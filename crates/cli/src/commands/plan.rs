@@ -9,15 +9,14 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use limp_crd::{ComparatorConfig, Grounder};
+use limp_crd::Grounder;
 use limp_ltl::{Atom, Formula};
 use limp_planner::{Environment, Plan, PlanOutcome, PlannerConfig, Step, StepMap, StepSkill};
 use limp_scene_io::{PathLayer, PlanLayers, Scene, TpsmLayer};
 use limp_tpsm::CellValue;
 use limp_translate::{OfflineTranslator, Translator};
-use nalgebra::Point2;
 
-use crate::commands::ground::{FrameArg, load_scene};
+use crate::commands::ground::{FrameArg, comparator_config, load_scene};
 use crate::diagnostics::render_parse_error;
 use crate::exit::Status;
 use crate::llm_args::{self, DialogArgs, LlmArgs, PlannerKind};
@@ -83,12 +82,7 @@ pub struct Args {
 
 /// Runs `limp plan`.
 pub fn run(args: Args) -> anyhow::Result<Status> {
-    let mut comparators = ComparatorConfig::default();
-    for assignment in &args.comparator_threshold {
-        comparators
-            .set_from_str(assignment)
-            .context("bad --comparator-threshold")?;
-    }
+    let comparators = comparator_config(&args.comparator_threshold)?;
     let scene = load_scene(&args.map)?;
     let formula = match formula(&args)? {
         Some(f) => f,
@@ -193,13 +187,7 @@ fn formula(args: &Args) -> anyhow::Result<Option<Formula<Atom>>> {
 /// The planning environment of a scene: its navigation grid, the robot's start and
 /// footprint.
 pub fn environment(scene: &Scene) -> Environment<'_> {
-    let start = scene.robot().start;
-    Environment {
-        grid: scene.nav_grid(),
-        start: Point2::new(start.x, start.y),
-        z: start.z,
-        radius: scene.robot_radius(),
-    }
+    Environment::new(scene.nav_grid(), scene.robot().start, scene.robot_radius())
 }
 
 /// The human summary: formula, referents, subgoals with distances, verdict.

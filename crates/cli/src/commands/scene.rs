@@ -69,18 +69,6 @@ fn build(spec: &Path, output: &Path) -> anyhow::Result<Status> {
     Ok(Status::Success)
 }
 
-fn load(path: &Path) -> anyhow::Result<Scene> {
-    let is_spec = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let scene = if is_spec {
-        Scene::from_spec_file(path)
-    } else {
-        limp_scene_io::read_scene_mcap(path)
-    };
-    scene.with_context(|| format!("cannot read the scene {}", path.display()))
-}
-
 fn v3(p: &[f64]) -> String {
     format!(
         "[{}]",
@@ -92,7 +80,7 @@ fn v3(p: &[f64]) -> String {
 }
 
 fn inspect(path: &Path, as_json: bool) -> anyhow::Result<Status> {
-    let scene = load(path)?;
+    let scene = crate::commands::ground::load_scene(path)?;
     let v = scene.voxels();
     let nav = scene.nav_grid();
     let b = scene.bounds();

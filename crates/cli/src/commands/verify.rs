@@ -6,10 +6,10 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use limp_crd::{ComparatorConfig, Grounder};
+use limp_crd::Grounder;
 use limp_planner::{Plan, PlannerConfig};
 
-use crate::commands::ground::{FrameArg, load_scene};
+use crate::commands::ground::{FrameArg, comparator_config, load_scene};
 use crate::commands::plan::environment;
 use crate::exit::Status;
 
@@ -32,12 +32,7 @@ pub struct Args {
 
 /// Runs `limp verify`.
 pub fn run(args: Args) -> anyhow::Result<Status> {
-    let mut comparators = ComparatorConfig::default();
-    for assignment in &args.comparator_threshold {
-        comparators
-            .set_from_str(assignment)
-            .context("bad --comparator-threshold")?;
-    }
+    let comparators = comparator_config(&args.comparator_threshold)?;
     let text = std::fs::read_to_string(&args.plan)
         .with_context(|| format!("cannot read the plan {}", args.plan.display()))?;
     let plan = Plan::from_json(&text)
