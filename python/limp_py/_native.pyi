@@ -1,7 +1,7 @@
 """Type stubs of the compiled module limp_py._native (crates/py)."""
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, Literal, final
 
 import numpy as np
@@ -136,7 +136,7 @@ class Scene:
     @staticmethod
     def from_arrays(
         points: npt.NDArray[np.float64],
-        objects: Sequence[dict[str, object]],
+        objects: Sequence[Mapping[str, object]] | Mapping[str, object],
         robot_start: Sequence[float],
         *,
         name: str = "scene",

@@ -160,3 +160,32 @@ def test_from_arrays_names_a_non_finite_point_and_reads_any_layout(tmp_path: Pat
     assert (tmp_path / "c.mcap").read_bytes() == (tmp_path / "f.mcap").read_bytes()
     again = limp_py.Scene.from_mcap(tmp_path / "c.mcap")
     assert again.bounds == c.bounds
+
+
+def test_from_arrays_takes_numpy_detections_as_rows_or_columns() -> None:
+    cloud = _box_points([2.0, 0.0, 0.0], [2.2, 3.0, 1.5], 0.05)
+    centers = np.array([[3.5, 1.0, 0.8], [3.5, 2.5, 0.4]])
+    rows = [
+        {"id": "mug_1", "label": "mug", "center": centers[0], "score": np.float32(0.5)},
+        {"id": "sofa_1", "label": "red sofa", "center": centers[1], "size": np.ones(3)},
+    ]
+    columns = {
+        "id": ["mug_1", "sofa_1"],
+        "label": np.array(["mug", "red sofa"]),
+        "center": centers,
+        "score": np.array([0.5, 0.9]),
+    }
+    by_rows = limp_py.Scene.from_arrays(cloud, rows, [0.5, 1.0, 0.0])
+    by_columns = limp_py.Scene.from_arrays(cloud, columns, [0.5, 1.0, 0.0])
+    for scene in (by_rows, by_columns):
+        assert [o["id"] for o in scene.objects] == ["mug_1", "sofa_1"]
+        assert scene.objects[1]["center"] == [3.5, 2.5, 0.4]
+        assert limp_py.ground(scene, "red_sofa") == ["sofa_1"]
+    assert by_rows.objects[0]["score"] == 0.5
+    assert by_rows.objects[1]["size"] == [1.0, 1.0, 1.0]
+    assert by_columns.objects[1]["score"] == 0.9
+    with pytest.raises(ValueError, match=r"objects\['label'\] has 1 rows"):
+        limp_py.Scene.from_arrays(cloud, {"id": ["a", "b"], "label": ["x"]}, [0.5, 1.0, 0.0])
+    with pytest.raises(TypeError, match="list of dicts or a dict of columns"):
+        limp_py.Scene.from_arrays(cloud, [{"id": "a", "label": "x", "center": object()}],
+                                  [0.5, 1.0, 0.0])

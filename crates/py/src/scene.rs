@@ -23,6 +23,58 @@ fn json_module(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
     py.import("json")
 }
 
+/// `v.tolist()` for numpy arrays and scalars, `v` itself otherwise.
+fn as_list<'py>(v: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    if v.hasattr("tolist")? {
+        v.call_method0("tolist")
+    } else {
+        Ok(v)
+    }
+}
+
+/// The JSON text of `objects`: a list of dicts, or a dict of columns (`{"id": [...],
+/// "label": [...], "center": N x 3 array, ...}`, one row per object). numpy arrays and
+/// scalars anywhere in them are read through `tolist()`.
+fn objects_to_json(py: Python<'_>, objects: &Bound<'_, PyAny>) -> PyResult<String> {
+    let tolist = py
+        .import("operator")?
+        .call_method1("methodcaller", ("tolist",))?;
+    let rows = match objects.cast::<PyDict>() {
+        Ok(columns) => {
+            let ids = columns
+                .get_item("id")?
+                .ok_or_else(|| PyValueError::new_err("objects as columns need an `id` column"))?;
+            let n = as_list(ids)?.len()?;
+            let rows: Vec<Bound<'_, PyDict>> = (0..n).map(|_| PyDict::new(py)).collect();
+            for (key, column) in columns.iter() {
+                let column = as_list(column)?;
+                if column.len()? != n {
+                    return Err(PyValueError::new_err(format!(
+                        "objects[{}] has {} rows, objects['id'] has {n}",
+                        key.repr()?,
+                        column.len()?
+                    )));
+                }
+                for (k, row) in rows.iter().enumerate() {
+                    row.set_item(&key, column.get_item(k)?)?;
+                }
+            }
+            pyo3::types::PyList::new(py, rows)?.into_any()
+        }
+        Err(_) => objects.clone(),
+    };
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("default", tolist)?;
+    json_module(py)?
+        .call_method("dumps", (rows,), Some(&kwargs))
+        .map_err(|e| {
+            PyTypeError::new_err(format!(
+                "objects must be a list of dicts or a dict of columns of JSON-like values or numpy arrays: {e}"
+            ))
+        })?
+        .extract()
+}
+
 #[pymethods]
 impl PyScene {
     /// A scene from a spec (DESIGN §5): a `dict`, JSON text (a `str` starting with `{`),
@@ -59,7 +111,9 @@ impl PyScene {
     /// A scene from perception output: `points`, an `N x 3` float64 array of map-frame
     /// points (read without a copy), voxelised at `resolution` by `limp_tpsm`'s point
     /// import; `objects`, dicts with `id`, `label`, `center` and optional `size`, `score`,
-    /// `obstacle` (default `False`: the points already carry the geometry);
+    /// `obstacle` (default `False`: the points already carry the geometry), or the same as
+    /// a dict of columns (`{"id": [...], "label": [...], "center": N x 3 array}`); numpy
+    /// arrays and scalars are accepted anywhere in them;
     /// `robot_start` `[x, y, z]`. `bounds` `(min, max)` defaults to the box around the
     /// points, the objects and the start, one voxel wider (`SceneSpec::fit_bounds`).
     /// Points outside `bounds` are left out; a non-finite point raises `SceneError`
@@ -90,9 +144,7 @@ impl PyScene {
                 view.ncols()
             )));
         }
-        let objects_json: String = json_module(py)?
-            .call_method1("dumps", (objects,))?
-            .extract()?;
+        let objects_json = objects_to_json(py, objects)?;
         let header = serde_json::json!({
             "name": name,
             "frame": frame,
