@@ -3,10 +3,12 @@
 //! parsing the file and building the checker (reported as `setup_ms`).
 
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use limp_bench::{Problem, RunOptions};
+use limp_bench::checkers::{DiscBoxes, VoxelEdt};
+use limp_bench::{Collision, Problem, RunOptions};
+use limp_fmt_star::{SmoothingConfig, ValidityChecker, check_motion_discrete, shortcut, smooth};
 
 use crate::exit::Status;
 
@@ -43,6 +45,74 @@ pub struct Args {
     /// Include the path waypoints in the JSON output.
     #[arg(long)]
     pub path: bool,
+    /// Also smooth the shortcut path (a convex program solved with clarabel inside free
+    /// boxes, checked, falling back to the shortcut path); reports `smoothed`,
+    /// `smooth_cost`, `smooth_ms` (not part of `solve_ms`).
+    #[arg(long)]
+    pub smooth: bool,
+}
+
+/// The smoothing post-process of one run.
+struct SmoothOut {
+    applied: bool,
+    cost: f64,
+    millis: f64,
+    /// Every waypoint valid and every motion valid at 1/8 of the edge-check spacing.
+    rechecked: bool,
+    path: Vec<Vec<f64>>,
+}
+
+fn smooth_with<const D: usize, V: ValidityChecker>(
+    checker: &V,
+    raw: &[Vec<f64>],
+    fine: f64,
+) -> anyhow::Result<SmoothOut> {
+    let path = raw
+        .iter()
+        .map(|p| <[f64; D]>::try_from(p.as_slice()))
+        .collect::<Result<Vec<_>, _>>()
+        .context("path waypoint of the wrong dimension")?;
+    let t = Instant::now();
+    let short = shortcut(&path, checker);
+    let s = smooth(&short, checker, &SmoothingConfig::default());
+    let millis = t.elapsed().as_secs_f64() * 1e3;
+    let mut scratch = [0.0; D];
+    let rechecked = s.path.iter().all(|p| checker.is_valid(p))
+        && s.path.windows(2).all(|w| {
+            check_motion_discrete(&w[0], &w[1], fine, &mut scratch, |q| checker.is_valid(q))
+        });
+    Ok(SmoothOut {
+        applied: s.applied,
+        cost: s.length,
+        millis,
+        rechecked,
+        path: s.path.iter().map(|p| p.to_vec()).collect(),
+    })
+}
+
+/// Shortcuts and smooths `raw` (the FMT* path) under the problem's validity rule.
+fn smooth_path(problem: &Problem, raw: &[Vec<f64>]) -> anyhow::Result<SmoothOut> {
+    let fine = problem.edge_check_resolution / 8.0;
+    let no_checker = || anyhow::anyhow!("no checker for this problem's collision type");
+    match (&problem.collision, problem.dim) {
+        (Collision::DiscVsBoxes, 2) => {
+            smooth_with::<2, _>(&DiscBoxes::<2>::from_problem(problem), raw, fine)
+        }
+        (Collision::DiscVsBoxes, 3) => {
+            smooth_with::<3, _>(&DiscBoxes::<3>::from_problem(problem), raw, fine)
+        }
+        (Collision::VoxelEdt { .. }, 2) => smooth_with::<2, _>(
+            &VoxelEdt::<2>::from_problem(problem).ok_or_else(no_checker)?,
+            raw,
+            fine,
+        ),
+        (Collision::VoxelEdt { .. }, 3) => smooth_with::<3, _>(
+            &VoxelEdt::<3>::from_problem(problem).ok_or_else(no_checker)?,
+            raw,
+            fine,
+        ),
+        (_, d) => anyhow::bail!("smoothing supports 2 and 3 dimensions, not {d}"),
+    }
 }
 
 /// Peak resident set size of this process in KiB (Linux `VmHWM`), if known.
@@ -75,6 +145,13 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     };
     let report =
         limp_bench::run(&problem, &opts).with_context(|| format!("running problem {shown}"))?;
+    let smoothed = match (args.smooth, report.success) {
+        (true, true) => Some(
+            smooth_path(&problem, &report.path)
+                .with_context(|| format!("smoothing the path of {shown}"))?,
+        ),
+        _ => None,
+    };
     let mut out = std::io::stdout().lock();
     use std::io::Write;
     if args.json {
@@ -82,6 +159,15 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
         if let Some(obj) = value.as_object_mut() {
             if !args.path {
                 obj.remove("path");
+            }
+            if let Some(sm) = &smoothed {
+                obj.insert("smoothed".to_owned(), sm.applied.into());
+                obj.insert("smooth_cost".to_owned(), sm.cost.into());
+                obj.insert("smooth_ms".to_owned(), sm.millis.into());
+                obj.insert("smooth_rechecked".to_owned(), sm.rechecked.into());
+                if args.path {
+                    obj.insert("smooth_path".to_owned(), sm.path.clone().into());
+                }
             }
             obj.insert("peak_rss_kib".to_owned(), peak_rss_kib().into());
         }
@@ -109,6 +195,24 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             "solve {:.2} ms, setup {:.2} ms; {} collision checks, {} expanded, k = {}",
             report.solve_ms, report.setup_ms, report.collision_checks, report.expanded, report.k
         )?;
+        if let Some(sm) = &smoothed {
+            writeln!(
+                out,
+                "smoothed: {} (cost {:.4}, {:.2} ms, 8x denser re-check {})",
+                if sm.applied {
+                    "yes"
+                } else {
+                    "no, kept the shortcut path"
+                },
+                sm.cost,
+                sm.millis,
+                if sm.rechecked {
+                    "passed"
+                } else {
+                    "failed (informational: the contract is the edge-check spacing)"
+                }
+            )?;
+        }
     }
     if report.success {
         Ok(Status::Success)
@@ -117,5 +221,53 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             writeln!(out, "no path: {}", report.outcome)?;
         }
         Ok(Status::NoAnswer)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "tests")]
+    use super::*;
+
+    /// `--smooth` on the real 2D and 3D benchmark problems: the smoothed path keeps the
+    /// endpoints, is not longer than the shortcut path, and passes the problem's checker
+    /// (the 2D one also 8x denser than the edge-check spacing).
+    #[test]
+    fn smoothing_real_problems_is_valid_and_not_longer() {
+        let dir = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/bench/problems/"
+        );
+        for (name, dense) in [
+            ("2d_boxes50_seed1", true),
+            ("3d_voxel_boxes80_seed1", false),
+        ] {
+            let text = std::fs::read_to_string(format!("{dir}{name}.json")).unwrap();
+            let problem = Problem::from_json(&text).unwrap();
+            let opts = RunOptions {
+                samples: 1500,
+                seed: 3,
+                ..RunOptions::default()
+            };
+            let report = limp_bench::run(&problem, &opts).unwrap();
+            assert!(report.success, "{name}");
+            let sm = smooth_path(&problem, &report.path).unwrap();
+            assert!(sm.cost <= report.shortcut_cost.unwrap() + 1e-9, "{name}");
+            assert_eq!(sm.path.first(), report.path.first());
+            assert_eq!(sm.path.last(), report.path.last());
+            assert!(sm.rechecked || !dense, "{name}");
+            let fine = problem.edge_check_resolution;
+            let checker_ok = match problem.dim {
+                2 => {
+                    let c = DiscBoxes::<2>::from_problem(&problem);
+                    sm.path.windows(2).all(|w| c.check_motion(&w[0], &w[1]))
+                }
+                _ => {
+                    let c = VoxelEdt::<3>::from_problem(&problem).unwrap();
+                    sm.path.windows(2).all(|w| c.check_motion(&w[0], &w[1]))
+                }
+            };
+            assert!(checker_ok && fine > 0.0, "{name}");
+        }
     }
 }
