@@ -73,8 +73,12 @@ fn the_formula_is_the_last_stdout_line_for_every_task_type() {
             "F near[door] & G !near[cat]",
         ),
         (
+            "go to the sink without going near the oven, then go to the door",
+            "!near[oven] U (near[sink] & F near[door])",
+        ),
+        (
             "go to the sink without going near the oven",
-            "!near[oven] U near[sink]",
+            "F near[sink] & G !near[oven]",
         ),
         // disjunction
         ("go to the sink or the oven", "F near[sink] | F near[oven]"),

@@ -25,9 +25,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Measured (equivalent, wrong) per dataset: a regression floor and ceiling.
-const LIFTED: (usize, usize) = (371, 48);
+const LIFTED: (usize, usize) = (419, 47);
 const OSM: (usize, usize) = (428, 81);
-const CLEANUP: (usize, usize) = (256, 25);
+const CLEANUP: (usize, usize) = (283, 11);
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nl2ltl/lang2ltl/data")
@@ -312,7 +312,10 @@ fn lang2ltl_lifted_patterns() {
     let all = report("Lang2LTL lifted (symbolic_batch12_noperm)", &outcome);
     assert!(all.total > 1000, "{all:?}");
     assert_eq!(all.total, all.equivalent + all.refused + all.wrong);
-    assert!(all.equivalent >= LIFTED.0 && all.wrong <= LIFTED.1, "{all:?}");
+    assert!(
+        all.equivalent >= LIFTED.0 && all.wrong <= LIFTED.1,
+        "{all:?}"
+    );
 }
 
 #[test]
@@ -349,6 +352,7 @@ fn lang2ltl_grounded_osm() {
         &outcome,
     );
     assert_eq!(all.total, all.equivalent + all.refused + all.wrong);
+    assert!(all.equivalent >= OSM.0 && all.wrong <= OSM.1, "{all:?}");
 }
 
 #[test]
@@ -375,9 +379,12 @@ fn lang2ltl_cleanup_world() {
             .filter(|(_, c)| words.contains(c))
             .map(|(p, _)| *p)
             .collect();
-        let roomy = words
-            .iter()
-            .any(|w| matches!(*w, "room" | "region" | "area" | "one"));
+        let roomy = words.iter().any(|w| {
+            matches!(
+                *w,
+                "room" | "region" | "area" | "one" | "rooms" | "regions" | "areas"
+            )
+        });
         match found[..] {
             [p] if roomy || words.len() == 1 => p.to_owned(),
             _ => canon(name),
@@ -387,5 +394,8 @@ fn lang2ltl_cleanup_world() {
     let all = report("Lang2LTL Cleanup World (cleanup_cleaned)", &outcome);
     assert!(all.total > 600, "{all:?}");
     assert_eq!(all.total, all.equivalent + all.refused + all.wrong);
-    assert!(all.equivalent >= CLEANUP.0 && all.wrong <= CLEANUP.1, "{all:?}");
+    assert!(
+        all.equivalent >= CLEANUP.0 && all.wrong <= CLEANUP.1,
+        "{all:?}"
+    );
 }

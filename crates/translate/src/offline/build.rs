@@ -3,8 +3,8 @@
 //! - a sequence of steps is nested eventualities, `F(a & F(b & F c))`;
 //! - a delivery is `near[x]`, `pick[x]`, `near[y]`, `release[x, y]` in sequence (the
 //!   released object is named without its constraints, the destination in full);
-//! - avoidance scoped to the way into a step `s` is `!near[z] U (s & ...)`; on the last
-//!   step of the task (where the robot stays) it holds to the end: `F s & G !near[z]`;
+//! - avoidance scoped to the way into a step `s` is `!near[z] U (s & ...)`; when the task
+//!   is that one step (the robot stays there) it holds to the end: `F s & G !near[z]`;
 //! - alternatives are `|`, unordered groups are a conjunction of their sequences (or,
 //!   when something must follow them, a disjunction over their orders);
 //! - constraints are conjoined after the tasks: `G !near[z]`, `G(near[t] -> G !near[z])`,
@@ -65,7 +65,7 @@ pub fn build(prog: &Program, input: &str) -> Result<Built> {
                 }
                 b.english_items(&items, &mut subgoals)?;
                 if let Some(f) = b.items(&items, None)? {
-                    tasks.push(f);
+                    tasks.push(whole_task_avoidance(f));
                 }
             }
             Conjunct::Constraint(c) => {
@@ -93,6 +93,37 @@ pub fn build(prog: &Program, input: &str) -> Result<Built> {
         referents,
         subgoals,
     })
+}
+
+/// A task that is one visit with a scoped avoidance, `!y U x` (or several such visits in
+/// any order): the robot stays at x afterwards, so "go to x without going near y" holds
+/// to the end and is `F x & G !y`. (Inside a longer sequence the scope stays `U`: the
+/// task automaton takes `G` only at the top level.)
+fn whole_task_avoidance(f: Formula<Atom>) -> Formula<Atom> {
+    fn is_guard(g: &Formula<Atom>) -> bool {
+        match g {
+            Formula::Unary(UnaryOp::Not, a) => matches!(**a, Formula::Atom(_)),
+            Formula::Binary(BinaryOp::And, a, b) => is_guard(a) && is_guard(b),
+            _ => false,
+        }
+    }
+    fn is_state(x: &Formula<Atom>) -> bool {
+        match x {
+            Formula::Atom(_) | Formula::Bool(_) => true,
+            Formula::Unary(UnaryOp::Not, a) => is_state(a),
+            Formula::Binary(BinaryOp::And | BinaryOp::Or, a, b) => is_state(a) && is_state(b),
+            _ => false,
+        }
+    }
+    match f {
+        Formula::Binary(BinaryOp::Until, g, x) if is_guard(&g) && is_state(&x) => {
+            and(unary(UnaryOp::Finally, *x), unary(UnaryOp::Globally, *g))
+        }
+        Formula::Binary(BinaryOp::And, a, b) => {
+            and(whole_task_avoidance(*a), whole_task_avoidance(*b))
+        }
+        other => other,
+    }
 }
 
 struct Builder<'a> {
@@ -187,7 +218,6 @@ impl Builder<'_> {
         match first {
             Item::Step(s) => {
                 let atom = self.step_atom(s)?;
-                let last = rest.is_empty() && cont.is_none();
                 let body = match self.items(rest, cont)? {
                     Some(r) => and(atom, r),
                     None => atom,
@@ -204,14 +234,6 @@ impl Builder<'_> {
                     });
                 }
                 let guard = guard.unwrap_or(Formula::Bool(true));
-                // The last step of the task: the robot stays there, so "without going near
-                // Y" holds to the end (`!y U (x & G !y)`, i.e. `F x & G !y`).
-                if last && matches!(s.kind, StepKind::Visit { .. } | StepKind::VisitSpeaker(_)) {
-                    return Ok(Some(and(
-                        unary(UnaryOp::Finally, body),
-                        unary(UnaryOp::Globally, guard),
-                    )));
-                }
                 Ok(Some(binary(BinaryOp::Until, guard, body)))
             }
             Item::Choice(alts) => {

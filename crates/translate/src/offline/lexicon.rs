@@ -420,6 +420,9 @@ pub fn ends_noun_phrase(word: &str) -> bool {
             | "less"
             | "ever"
             | "being"
+            | "except"
+            | "excluding"
+            | "unless"
     )
 }
 

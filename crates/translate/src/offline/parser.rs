@@ -55,6 +55,35 @@ enum Position {
     End,
 }
 
+/// Order phrases after an enumeration (also after a comma).
+const ORDER_PHRASES: &[&[&str]] = &[
+    &["in", "any", "order"],
+    &["in", "whatever", "order"],
+    &["in", "no", "particular", "order"],
+    &["in", "that", "order"],
+    &["in", "this", "order"],
+    &["in", "that", "exact", "order"],
+    &["in", "this", "exact", "order"],
+    &["in", "exactly", "that", "order"],
+    &["in", "exactly", "this", "order"],
+    &["in", "that", "specific", "order"],
+    &["in", "the", "given", "order"],
+    &["in", "sequence"],
+    &["one", "after", "the", "other"],
+    &["one", "after", "another"],
+];
+
+/// The start of a visit-count suffix.
+const COUNT_STARTS: &[&[&str]] = &[
+    &["exactly"],
+    &["at", "least"],
+    &["at", "most"],
+    &["no", "more", "than"],
+    &["only", "once"],
+    &["once"],
+    &["twice"],
+];
+
 /// How an avoidance is scoped.
 #[derive(Debug, Clone, PartialEq, Eq)]
 enum Scope {
@@ -247,6 +276,19 @@ impl<'a> Parser<'a> {
         self.pos >= self.end
     }
 
+    /// The k-th token as written in the instruction (before the lexer's rewrites).
+    fn original(&self, k: usize) -> String {
+        let i = self.pos + k;
+        if i >= self.end {
+            return String::new();
+        }
+        self.toks
+            .get(i)
+            .and_then(|t| self.input.get(t.span.clone()))
+            .map(str::to_lowercase)
+            .unwrap_or_default()
+    }
+
     fn span_from(&self, start: usize) -> Range<usize> {
         let from = self
             .toks
@@ -388,10 +430,12 @@ impl<'a> Parser<'a> {
             &["later"],
             &["sometime", "later"],
             &["sometime", "afterwards"],
+            &["sometime", "afterward"],
             &["sometime"],
             &["at", "some", "point"],
             &["in", "the", "future"],
             &["along", "the", "way"],
+            &["on", "your", "travels"],
         ]) {}
     }
 
@@ -412,8 +456,17 @@ impl<'a> Parser<'a> {
             } else if self.eat_any(&[&["alternatively"], &["or", "else"], &["or"], &["otherwise"]])
             {
                 kind = Some(LinkKind::Alt);
-            } else if self.eat_any(&[&["and", "only", "then"], &["only", "then"]]) {
+            } else if self.eat_any(&[
+                &["and", "only", "then"],
+                &["only", "then"],
+                &["and", "only", "after", "that"],
+                &["only", "after", "that"],
+            ]) {
                 kind = Some(LinkKind::ThenStrict);
+            } else if self.frame == Some(Frame::Visit) && self.original(0) == "into" {
+                // "go through the hall into the kitchen"
+                self.pos += 1;
+                kind = kind.or(Some(LinkKind::Then));
             } else if self.eat_any(&[
                 &[","],
                 &["and", "then"],
@@ -723,6 +776,9 @@ impl<'a> Parser<'a> {
             let before = self.pos;
             self.eat_any(&[
                 &["can", "you", "please"],
+                &["your", "task", "is", "to"],
+                &["your", "job", "is", "to"],
+                &["your", "goal", "is", "to"],
                 &["could", "you", "please"],
                 &["would", "you", "please"],
                 &["would", "you", "mind"],
@@ -773,6 +829,9 @@ impl<'a> Parser<'a> {
 
     fn clause(&mut self, link: LinkKind, position: Position, correction: bool) -> Result<()> {
         let start = self.pos;
+        if self.only_after_clause(start)? {
+            return Ok(());
+        }
         self.preamble();
         if self.done() {
             return self.refuse(start, "expected an instruction");
@@ -873,6 +932,31 @@ impl<'a> Parser<'a> {
             let verb = self.toks[self.pos - 1].text.clone();
             return self.deliver_clause(ctx, &verb);
         }
+        // "go to A and then to B": the elided verb keeps its preposition.
+        if self.frame == Some(Frame::Visit) && self.at(&["to"]) {
+            self.pos += 1;
+            if !self.looks_like_np() {
+                return self.refuse(start, "expected a place after `to`");
+            }
+        }
+        // "..., while avoiding X" after the steps: avoided throughout.
+        if self.eat_any(&[
+            &["while", "avoiding"],
+            &["while", "staying", "away", "from"],
+            &["while", "keeping", "away", "from"],
+            &["while", "keeping", "clear", "of"],
+            &["while", "staying", "clear", "of"],
+        ]) {
+            let list = self.np_list(TOP, true)?;
+            let mut targets = Vec::new();
+            for np in list.items {
+                targets.extend(self.entities_of(start, np)?);
+            }
+            let visited = self.visited();
+            self.pending_avoid
+                .push((self.span_from(start), targets.clone(), visited));
+            return self.apply_avoid(start, &targets, Scope::Global);
+        }
         // Elided verb: a noun phrase continuing the previous frame.
         if !self.starts_clause() && self.frame.is_some() && self.looks_like_np() {
             return match self.frame {
@@ -886,10 +970,43 @@ impl<'a> Parser<'a> {
         self.refuse(start, "no known instruction verb here")
     }
 
+    /// "go to A, but only after visiting B" (a clause of its own after a comma).
+    fn only_after_clause(&mut self, start: usize) -> Result<bool> {
+        if !self.at(&["only", "after"]) || self.groups.is_empty() {
+            return Ok(false);
+        }
+        self.pos += 2;
+        self.eat_any(&[
+            &["you", "have", "visited"],
+            &["you", "visit"],
+            &["visiting"],
+            &["going", "to"],
+            &["you", "go", "to"],
+        ]);
+        let np = self.np(TOP)?;
+        let until = self.single_entity(start, np)?;
+        let targets = self
+            .groups
+            .last()
+            .map(|g| first_targets(&g.items))
+            .unwrap_or_default();
+        if targets.is_empty() {
+            return self.refuse(start, "nothing to do only after this");
+        }
+        for avoid in targets {
+            self.prog
+                .conjuncts
+                .push(Conjunct::Constraint(Constraint::NotUntil { avoid, until }));
+        }
+        self.note(start, "not before");
+        Ok(true)
+    }
+
     fn looks_like_np(&self) -> bool {
         let w = self.word(0);
         !w.is_empty()
             && w != ","
+            && !ends_noun_phrase(w)
             && (!is_function_word(w)
                 || matches!(
                     w,
@@ -1052,9 +1169,43 @@ impl<'a> Parser<'a> {
             CountKind::Exactly
         };
         let explicit = self.pos > save;
+        // "two or more times", "one or more than one time".
+        let n_or = number(self.word(0))
+            .filter(|_| !explicit && self.word(1) == "or")
+            .filter(|_| matches!(self.word(2), "more" | "fewer" | "less"));
+        if let Some(n) = n_or {
+            let more = self.word(2) == "more";
+            self.pos += 3;
+            if self.eat(&["than"]) && number(self.word(0)).is_some() {
+                self.pos += 1;
+            }
+            self.eat_any(&[&["times"], &["time"]]);
+            return Some((
+                if more {
+                    CountKind::AtLeast
+                } else {
+                    CountKind::AtMost
+                },
+                n,
+            ));
+        }
         match self.count_phrase_times() {
             Some(n) if explicit || n >= 1 => {
                 self.eat(&["only"]);
+                // "at least once or more", "twice or more", "three times or fewer".
+                let kind = if matches!(kind, CountKind::Exactly | CountKind::AtLeast)
+                    && self.eat_any(&[&["or", "more"], &["or", "more", "times"]])
+                {
+                    self.eat_any(&[&["times"], &["time"]]);
+                    CountKind::AtLeast
+                } else if matches!(kind, CountKind::Exactly | CountKind::AtMost)
+                    && self.eat_any(&[&["or", "fewer"], &["or", "less"]])
+                {
+                    self.eat_any(&[&["times"], &["time"]]);
+                    CountKind::AtMost
+                } else {
+                    kind
+                };
                 Some((kind, n))
             }
             _ => {
@@ -1540,9 +1691,23 @@ impl<'a> Parser<'a> {
             let np = self.np(TOP)?;
             let list = self.entities_of(start, np)?;
             for e in list {
+                // "visit X three times and never revisit it again": no visit beyond
+                // the ones asked for.
+                let asked = self
+                    .prog
+                    .conjuncts
+                    .iter()
+                    .filter_map(|c| match c {
+                        Conjunct::Constraint(
+                            Constraint::Exactly(x, n) | Constraint::AtLeast(x, n),
+                        ) if *x == e => Some(*n),
+                        _ => None,
+                    })
+                    .max()
+                    .unwrap_or(1);
                 self.prog
                     .conjuncts
-                    .push(Conjunct::Constraint(Constraint::AtMost(e, 1)));
+                    .push(Conjunct::Constraint(Constraint::AtMost(e, asked)));
             }
             self.note(start, "visit each at most once");
             return Ok(());
@@ -1824,6 +1989,19 @@ impl<'a> Parser<'a> {
     fn nav_verb(&mut self) -> bool {
         let matched = self.eat_any(&[
             &["go", "as", "close", "as", "you", "can", "to"],
+            &["make", "your", "way", "to"],
+            &["make", "your", "way", "over", "to"],
+            &["find", "your", "way", "to"],
+            &["go", "either", "to"],
+            &["go", "over", "to"],
+            &["walk", "over", "to"],
+            &["head", "over", "to"],
+            &["come", "over", "to"],
+            &["run", "over", "to"],
+            &["drive", "over", "to"],
+            &["move", "over", "to"],
+            &["swing", "by"],
+            &["drop", "by"],
             &["go", "as", "close", "as", "possible", "to"],
             &["get", "as", "close", "as", "you", "can", "to"],
             &["go", "and", "stand", "by"],
@@ -1937,6 +2115,16 @@ impl<'a> Parser<'a> {
         self.frame = Some(Frame::Visit);
         let list = self.np_list(TOP, true)?;
         self.skip_place_fillers();
+        // ", in any order", ", in that order", ", exactly twice".
+        if self.at(&[","])
+            && (self.at_any_from(1, ORDER_PHRASES) || self.at_any_from(1, COUNT_STARTS))
+        {
+            self.pos += 1;
+        }
+        // "go to A, B and then C": an enumeration that ends in `then` is a sequence.
+        let enumerated_then = list.items.len() >= 2
+            && !list.or
+            && (self.at(&["and", "then"]) || self.at(&["then"]) || self.at(&[",", "then"]));
         // Count suffix: "exactly once", "at least 2 times".
         if let Some((kind, n)) = self.count_suffix() {
             let mut entities = Vec::new();
@@ -1968,6 +2156,7 @@ impl<'a> Parser<'a> {
             &["in", "exactly", "that", "order"],
             &["in", "exactly", "this", "order"],
             &["in", "the", "exact", "order"],
+            &["in", "exactly", "the", "order"],
             &["in", "that", "specific", "order"],
             &["in", "this", "specific", "order"],
             &["in", "that", "strict", "order"],
@@ -1986,7 +2175,8 @@ impl<'a> Parser<'a> {
             &["one", "after", "another"],
             &["respectively"],
             &["sequentially"],
-        ]) {
+        ]) || enumerated_then
+        {
             Order::Sequence
         } else {
             self.eat_any(&[
@@ -2008,7 +2198,7 @@ impl<'a> Parser<'a> {
             vec![Item::Unordered(alternatives)]
         };
         if strict_pairs {
-            let targets: Vec<EntityId> = items
+            let mut targets: Vec<EntityId> = items
                 .iter()
                 .filter_map(|i| match i {
                     Item::Step(Step {
@@ -2018,6 +2208,32 @@ impl<'a> Parser<'a> {
                     _ => None,
                 })
                 .collect();
+            // "go to A, then B, then C, in that exact order": the order covers the
+            // earlier clauses too (which must be plain visits in sequence).
+            if targets.len() < 2 {
+                let mut earlier = Vec::new();
+                for g in &self.groups {
+                    for item in &g.items {
+                        match item {
+                            Item::Step(Step {
+                                kind: StepKind::Visit { target, .. },
+                                ..
+                            }) => earlier.push(*target),
+                            _ => {
+                                return self.refuse(
+                                    ctx.start,
+                                    "an exact order over steps that are not plain visits in sequence",
+                                );
+                            }
+                        }
+                    }
+                }
+                if earlier.is_empty() {
+                    return self.refuse(ctx.start, "an exact order needs at least two places");
+                }
+                earlier.extend(targets);
+                targets = earlier;
+            }
             for pair in targets.windows(2) {
                 self.prog
                     .conjuncts
@@ -2027,17 +2243,21 @@ impl<'a> Parser<'a> {
                     }));
             }
         }
-        // "but only after X", "only after visiting X".
-        if self.eat_any(&[
-            &["but", "only", "after", "visiting"],
-            &["but", "only", "after", "going", "to"],
-            &["but", "only", "after"],
-            &["only", "after", "visiting"],
-            &["only", "after", "going", "to"],
-            &["only", "after", "you", "visit"],
-            &["only", "after", "you", "have", "visited"],
-            &["only", "after"],
-        ]) {
+        // "but only after X", "only after visiting X" (not "only after that", a connector).
+        let connector_next =
+            self.at(&["only", "after", "that"]) || self.at(&["only", "after", "this"]);
+        if !connector_next
+            && self.eat_any(&[
+                &["but", "only", "after", "visiting"],
+                &["but", "only", "after", "going", "to"],
+                &["but", "only", "after"],
+                &["only", "after", "visiting"],
+                &["only", "after", "going", "to"],
+                &["only", "after", "you", "visit"],
+                &["only", "after", "you", "have", "visited"],
+                &["only", "after"],
+            ])
+        {
             let np = self.np(TOP)?;
             let until = self.single_entity(ctx.start, np)?;
             for t in first_targets(&items) {
@@ -2052,9 +2272,23 @@ impl<'a> Parser<'a> {
         let first = self.groups.len();
         self.add_group(ctx, items)?;
         // "without going near X" attaches to this clause.
-        if self.at(&["without"]) || self.at(&["while", "avoiding"]) || self.at(&["avoiding"]) {
+        if self.at(&["without"])
+            || self.at(&["while", "avoiding"])
+            || self.at(&["avoiding"])
+            || self.at(&["while", "staying", "away", "from"])
+            || self.at(&["while", "keeping", "away", "from"])
+            || self.at(&["staying", "away", "from"])
+            || self.at(&["keeping", "away", "from"])
+        {
             let s = self.pos;
-            self.eat_any(&[&["while", "avoiding"], &["avoiding"]]);
+            self.eat_any(&[
+                &["while", "avoiding"],
+                &["avoiding"],
+                &["while", "staying", "away", "from"],
+                &["while", "keeping", "away", "from"],
+                &["staying", "away", "from"],
+                &["keeping", "away", "from"],
+            ]);
             if self.toks[s].text != "without" {
                 let np = self.np_list(TOP, false)?;
                 let mut targets = Vec::new();
@@ -2315,6 +2549,12 @@ impl<'a> Parser<'a> {
             return None;
         }
         let dest = last.args[0];
+        // "put the can from the table in the fridge": the phrase nests to the right
+        // (the table in the fridge), so which part is the destination is unclear.
+        let nested = &self.prog.entities[dest];
+        if !nested.links.is_empty() && nested.span.start >= np.span.start {
+            return None;
+        }
         self.prog.entities[e].links.pop();
         Some(Dest::Entity(dest))
     }
@@ -2470,6 +2710,14 @@ impl<'a> Parser<'a> {
                 break;
             }
             let word = self.toks[self.pos - 1].text.clone();
+            if self.frame == Some(Frame::Visit) && self.at(&["to"]) && word == "or" {
+                // "go either to the kitchen or to the garage"
+                self.pos += 1;
+                if !self.looks_like_np() {
+                    self.pos = save;
+                    break;
+                }
+            }
             if self.looks_like_np()
                 && !self.starts_clause()
                 && !self.at(&["then"])
@@ -2488,7 +2736,38 @@ impl<'a> Parser<'a> {
             self.pos = save;
             break;
         }
+        self.share_head_noun(&items);
         Ok(NpList { items, or })
+    }
+
+    /// "the red or yellow room", "the big and small boxes": a bare adjective item takes
+    /// the noun of the last item.
+    fn share_head_noun(&mut self, items: &[Np]) {
+        let Some(Np {
+            kind: NpKind::Entity(last),
+            ..
+        }) = items.last()
+        else {
+            return;
+        };
+        let last = self.prog.entities[*last].clone();
+        if last.noun_from == 0 || last.noun_from >= last.words.len() {
+            return;
+        }
+        let noun = last.words[last.noun_from..].to_vec();
+        for np in &items[..items.len() - 1] {
+            if let NpKind::Entity(e) = np.kind {
+                let entity = &mut self.prog.entities[e];
+                if entity.links.is_empty()
+                    && entity.words.len() == 1
+                    && is_adjective(&entity.words[0])
+                {
+                    entity.words.extend(noun.iter().cloned());
+                    entity.noun_from = 1;
+                    entity.head.clone_from(&last.head);
+                }
+            }
+        }
     }
 
     /// One noun phrase with its determiner, count, name words, `with`/`of` parts,
@@ -2632,7 +2911,11 @@ impl<'a> Parser<'a> {
             if is_function_word(&w) && !noun_can {
                 break;
             }
-            if !words.is_empty() && ends_noun_phrase(&w) {
+            if !words.is_empty()
+                && (ends_noun_phrase(&w)
+                    || (number(&w).is_some()
+                        && matches!(self.word(1), "times" | "time" | "or" | "more")))
+            {
                 break;
             }
             if is_commonsense_noun(&w) {
@@ -2650,6 +2933,12 @@ impl<'a> Parser<'a> {
         }
         if words.is_empty() && !one_anaphora {
             return self.refuse(start, "expected the name of an object or place");
+        }
+        if matches!(
+            words.last().map(String::as_str),
+            Some("other" | "others" | "rest" | "remaining")
+        ) {
+            return self.refuse(start, "which one is meant depends on an earlier choice");
         }
         for (i, w) in words.iter().enumerate() {
             if is_adjective(w) {
@@ -2968,7 +3257,18 @@ impl<'a> Parser<'a> {
             &["by", "yourself"],
             &["in", "the", "trash"],
             &["in", "the", "garbage"],
+            &["in", "the", "future"],
+            &["in", "the", "meantime"],
+            &["on", "your", "travels"],
+            &["on", "the", "way", "there"],
+            &["at", "some", "point"],
+            &["at", "any", "time"],
+            &["at", "all", "times"],
         ];
+        // "go through A into B": in a visit, `into` is where the robot goes next.
+        if self.frame == Some(Frame::Visit) && self.original(0) == "into" {
+            return true;
+        }
         STOPS.iter().any(|s| self.at(s))
     }
 

@@ -1,0 +1,39 @@
+//! Robustness on `fixtures/instructions/paraphrases.json`: 40 phrasings of the
+//! development set's task types written for this project (other verbs, clause orders,
+//! leading subordinate clauses, comma-separated order and count phrases, `except`,
+//! `followed by`, ...), each with a hand-written gold formula. No wrong formula may pass:
+//! every answer is equivalent to the gold or a refusal quoting a span of the text.
+#![allow(clippy::unwrap_used, reason = "tests")]
+
+use limp_translate::OfflineTranslator;
+use limp_translate::eval::{Outcome, evaluate, load};
+use std::path::PathBuf;
+
+#[test]
+fn paraphrases_are_translated_or_refused_never_wrong() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/instructions/paraphrases.json");
+    let set = load(&path).unwrap();
+    assert!(set.instructions.len() >= 30);
+    let report = evaluate(&OfflineTranslator::new(), &set, None).unwrap();
+    let mut correct = 0;
+    for (row, item) in report.rows.iter().zip(&set.instructions) {
+        match &row.outcome {
+            Outcome::Correct { .. } => correct += 1,
+            Outcome::Wrong { formula, witness } => {
+                panic!(
+                    "{}: {:?} translated wrongly: {formula} (differs on {witness})",
+                    row.id, item.text
+                )
+            }
+            Outcome::Refused { quoted, reason } => {
+                assert!(quoted, "{} refused without a span: {reason}", row.id);
+                let text = reason.split('"').nth(1).unwrap();
+                assert!(item.text.contains(text), "{}: {reason}", row.id);
+            }
+        }
+    }
+    // Measured: 38 of 40 (the two refusals: a leading `before you go to X,` clause and
+    // an ambiguous `from the table in the fridge`).
+    assert!(correct >= 38, "{correct} of {}", set.instructions.len());
+}
