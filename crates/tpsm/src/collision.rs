@@ -87,6 +87,23 @@ impl ValidityChecker for NavGridChecker<'_> {
             && b.len() == 2
             && check_motion_discrete(a, b, self.resolution, &mut s, |q| self.free(q))
     }
+
+    /// `clearance(cell of p) − radius − √2·res` (0 for invalid states), a certified lower
+    /// bound on the distance to the nearest invalid state: a state `q` closer than that
+    /// has its cell centre within `clearance(p's cell) − radius` of p's cell centre, so
+    /// (the distance to the blocked region and to the grid border being 1-Lipschitz, and
+    /// the computed clearance lower-bounding both) its own cell's clearance exceeds the
+    /// radius. `None` with a blocked mask (the clearance map does not see it).
+    fn clearance(&self, p: &[f64]) -> Option<f64> {
+        if self.blocked.is_some() {
+            return None;
+        }
+        if !self.free(p) {
+            return Some(0.0);
+        }
+        let c = self.grid.clearance_at(Point2::new(p[0], p[1]))?;
+        Some((c - self.radius - std::f64::consts::SQRT_2 * self.grid.resolution()).max(0.0))
+    }
 }
 
 /// The goal cells of a TPSM (e.g. [`crate::Tpsm::goal_cells`]) as an FMT* goal region on
@@ -172,6 +189,57 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Every state closer to p than the reported clearance is valid (random grids, random
+    /// states, random offsets); with a blocked mask there is no clearance.
+    #[test]
+    fn clearance_is_a_certified_lower_bound() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for g in 0..6 {
+            let (nx, ny) = (40, 30);
+            let occ: Vec<bool> = (0..nx * ny)
+                .map(|_| rnd() < 0.005 + 0.005 * f64::from(g))
+                .collect();
+            let grid =
+                NavGrid::from_occupancy(Point2::new(-1.0, 2.0), 0.1, [nx, ny], &occ).unwrap();
+            let checker = NavGridChecker::new(&grid, 0.1);
+            let mut positive = 0;
+            for _ in 0..400 {
+                let p = [-1.0 + 4.0 * rnd(), 2.0 + 3.0 * rnd()];
+                let c = checker.clearance(&p).unwrap();
+                assert!(c >= 0.0);
+                if !checker.is_valid(&p) {
+                    assert_eq!(c, 0.0);
+                    continue;
+                }
+                if c > 0.0 {
+                    positive += 1;
+                }
+                for _ in 0..50 {
+                    let a = std::f64::consts::TAU * rnd();
+                    let r = c * rnd() * 0.999_999;
+                    let q = [p[0] + r * a.cos(), p[1] + r * a.sin()];
+                    assert!(checker.is_valid(&q), "{p:?} -> {q:?} (clearance {c})");
+                }
+            }
+            assert!(positive > 0, "grid {g}: no state with positive clearance");
+        }
+        let grid = wall_grid();
+        let blocked = vec![false; 100 * 60];
+        let checker = NavGridChecker::new(&grid, 0.3).with_blocked(&blocked);
+        assert_eq!(checker.clearance(&[1.0, 1.0]), None);
+        let free = NavGridChecker::new(&grid, 0.3);
+        // 1 m from the grid border and far from the wall: 1.0 - 0.05 (border of the
+        // cell centre 0.95) - 0.3 - 0.1·√2.
+        let c = free.clearance(&[1.0, 1.0]).unwrap();
+        assert!(c > 0.4 && c < 0.7, "{c}");
     }
 
     #[test]
