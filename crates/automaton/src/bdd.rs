@@ -463,11 +463,8 @@ impl Bdd {
         let rest = self.or(rest0, rest1);
         let both = self.and(u0, u1);
         let (cs, cubes_s) = self.isop_rec(rest, both, memo);
-        let x = self.ithvar(var);
-        let nx = self.not(x);
-        let t0 = self.and(nx, c0);
-        let t1 = self.and(x, c1);
-        let t = self.or(t0, t1);
+        // `!x & c0 | x & c1`: `c0` and `c1` lie below `var`.
+        let t = self.mk(var, c0, c1);
         let cover = self.or(t, cs);
         let mut cubes = Vec::with_capacity(cubes0.len() + cubes1.len() + cubes_s.len());
         for mut c in cubes0 {

@@ -58,6 +58,7 @@ pub(crate) struct Expander {
     lasso_memo: FxHashMap<Ref, Ref>,
     split_memo: FxHashMap<(Ref, u32), Split>,
     reach_memo: FxHashMap<(Ref, Ref, u32), Ref>,
+    primes_memo: FxHashMap<Ref, Rc<Vec<Vec<Lit>>>>,
     /// Syntactic implication between leaves (built on first use).
     implied_by: Option<Vec<Vec<bool>>>,
 }
@@ -121,6 +122,7 @@ impl Expander {
             split_memo: FxHashMap::default(),
             reach_memo: FxHashMap::default(),
             implied_by: None,
+            primes_memo: FxHashMap::default(),
         }
     }
 
@@ -515,6 +517,37 @@ impl Expander {
             return Vec::new();
         }
         imp
+    }
+
+    /// The prime implicants of a monotone (positive) function, memoised: for
+    /// `f = !x & f0 | x & f1` (so `f0 <= f1`), the primes of `f0` and `x & p` for each
+    /// prime `p` of `f1` that does not imply `f0`.
+    pub(crate) fn monotone_primes(&mut self, f: Ref) -> Rc<Vec<Vec<Lit>>> {
+        match f {
+            FALSE => return Rc::new(Vec::new()),
+            TRUE => return Rc::new(vec![Vec::new()]),
+            _ => {}
+        }
+        if let Some(r) = self.primes_memo.get(&f) {
+            return Rc::clone(r);
+        }
+        let var = self.bdd.var(f).expect("invariant: non-terminal");
+        let (f0, f1) = (self.bdd.lo(f), self.bdd.hi(f));
+        let p0 = self.monotone_primes(f0);
+        let p1 = self.monotone_primes(f1);
+        let mut out: Vec<Vec<Lit>> = p0.as_ref().clone();
+        for p in p1.iter() {
+            let implies_f0 = self.bdd.eval(f0, |v| p.iter().any(|&(w, _)| w == v));
+            if !implies_f0 {
+                let mut c = Vec::with_capacity(p.len() + 1);
+                c.push((var, true));
+                c.extend_from_slice(p);
+                out.push(c);
+            }
+        }
+        let r = Rc::new(out);
+        self.primes_memo.insert(f, Rc::clone(&r));
+        r
     }
 
     /// Drops the split memo (it can grow large on wide automata).

@@ -70,6 +70,16 @@ impl<A: Clone + Ord + Display> Tgba<A> {
         Self::build(atoms, store, root, true)
     }
 
+    /// The tableau of `f` without the post-processing (direct simulation, WDBA
+    /// minimisation): what [`Tgba::new`] starts from, for comparisons and emptiness
+    /// checks.
+    pub fn tableau(f: &Formula<A>) -> Self {
+        let atoms = formula::alphabet(&[f]);
+        let mut store = Store::new();
+        let root = formula::intern(&mut store, f, false, &atoms);
+        Self::build(atoms, store, root, false)
+    }
+
     /// Translates `root`; `reduce` runs the post-processing of module `reduce`
     /// (simulation, WDBA minimisation), which an emptiness check does not need.
     pub(crate) fn build(atoms: Vec<A>, mut store: Store, root: Fid, reduce: bool) -> Self {
@@ -217,23 +227,41 @@ fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
         // nondeterminism). The cover contains every transition with minimal promises
         // and weakest target; the others are pruned as dominated.
         let mut items: Vec<(Vec<u32>, Vec<Lit>, Ref)> = Vec::new();
-        for cube in exp.bdd.isop(t) {
-            let mut letter = Vec::new();
+        let (next_base, promise_base) = (exp.next_base, exp.promise_base);
+        let mut transition = |letters: Ref, rest: &[Lit]| {
             let mut promised = Vec::new();
             let mut conj = Vec::new();
-            for (v, pos) in cube {
-                if v < n_atoms {
-                    letter.push((v, pos));
-                } else if v < exp.next_base {
-                    if pos {
-                        promised.push(v - exp.promise_base);
-                    }
-                } else {
+            for &(v, pos) in rest {
+                if v >= next_base {
                     conj.push((v, pos));
+                } else if pos {
+                    promised.push(v - promise_base);
                 }
             }
-            let g = exp.bdd.sorted_cube(&letter);
-            items.push((promised, conj, g));
+            items.push((promised, conj, letters));
+        };
+        // Few letter classes: split `T` by letters, then take the prime implicants of
+        // each (monotone) rest, which are exact. Many (`G p1 | … | G p12`): the cover
+        // of `T` over all its variables avoids enumerating the letter classes.
+        let pieces = exp.split(t, n_atoms);
+        if pieces.len() <= 64 {
+            for &(ag, rest) in pieces.iter() {
+                if let Some(cube) = exp.bdd.as_cube(rest) {
+                    transition(ag, &cube);
+                    continue;
+                }
+                let primes = exp.monotone_primes(rest);
+                for p in primes.iter() {
+                    transition(ag, p);
+                }
+            }
+        } else {
+            for cube in exp.bdd.isop(t) {
+                let (letter, rest): (Vec<Lit>, Vec<Lit>) =
+                    cube.into_iter().partition(|&(v, _)| v < n_atoms);
+                let g = exp.bdd.sorted_cube(&letter);
+                transition(g, &rest);
+            }
         }
         // (target, marks) -> guard
         let mut merged: FxHashMap<(usize, Vec<usize>), Ref> = FxHashMap::default();
