@@ -189,7 +189,8 @@ impl Store {
     }
 
     pub(crate) fn next(&mut self, a: Fid) -> Fid {
-        if a == Self::TRUE || a == Self::FALSE {
+        // X s = s for a suspendable s (purely eventual and purely universal).
+        if a == Self::TRUE || a == Self::FALSE || self.is_suspendable(a) {
             return a;
         }
         self.intern(Node::Next(a))
@@ -204,6 +205,19 @@ impl Store {
     }
 
     pub(crate) fn finally(&mut self, a: Fid) -> Fid {
+        // F e = e for a purely eventual e; F(a & s) = F a & s for a suspendable s.
+        if self.is_eventual(a) {
+            return a;
+        }
+        if let Node::And(cs) = self.node(a).clone() {
+            let (susp, rest): (Vec<Fid>, Vec<Fid>) =
+                cs.iter().partition(|&&c| self.is_suspendable(c));
+            if !susp.is_empty() {
+                let inner = self.and(rest);
+                let f = self.finally(inner);
+                return self.and(susp.into_iter().chain([f]));
+            }
+        }
         match self.node(a).clone() {
             Node::True | Node::False => a,
             // FFa = Fa, F(a U b) = Fb, F(a M b) = F(a & b), FGFa = GFa.
@@ -224,6 +238,19 @@ impl Store {
     }
 
     pub(crate) fn globally(&mut self, a: Fid) -> Fid {
+        // G u = u for a purely universal u; G(a | s) = G a | s for a suspendable s.
+        if self.is_universal(a) {
+            return a;
+        }
+        if let Node::Or(cs) = self.node(a).clone() {
+            let (susp, rest): (Vec<Fid>, Vec<Fid>) =
+                cs.iter().partition(|&&c| self.is_suspendable(c));
+            if !susp.is_empty() {
+                let inner = self.or(rest);
+                let g = self.globally(inner);
+                return self.or(susp.into_iter().chain([g]));
+            }
+        }
         match self.node(a).clone() {
             Node::True | Node::False => a,
             // GGa = Ga, G(a R b) = Gb, G(a W b) = G(a | b), GFGa = FGa.
@@ -249,6 +276,10 @@ impl Store {
         if a == Self::TRUE {
             return self.finally(b);
         }
+        // a U e = e for a purely eventual e.
+        if self.is_eventual(b) {
+            return b;
+        }
         match self.node(b).clone() {
             // a U (a U b) = a U b; a U Fb = Fb.
             Node::Until(x, _) if x == a => return b,
@@ -264,6 +295,10 @@ impl Store {
         }
         if a == Self::FALSE {
             return self.globally(b);
+        }
+        // a R u = u for a purely universal u.
+        if self.is_universal(b) {
+            return b;
         }
         match self.node(b).clone() {
             Node::Release(x, _) if x == a => return b,
@@ -398,6 +433,34 @@ impl Store {
             Node::Release(a, b) | Node::WeakUntil(a, b) => self.is_safety(*a) && self.is_safety(*b),
             Node::Finally(_) | Node::Until(..) | Node::StrongRelease(..) => false,
         }
+    }
+
+    /// Whether `f` is purely eventual (`f ≡ F f`, Etessami & Holzmann): `F a`, and
+    /// `&`, `|`, `X`, `G`, `U` (right side) of purely eventual formulas.
+    pub(crate) fn is_eventual(&self, f: Fid) -> bool {
+        match self.node(f) {
+            Node::Finally(_) => true,
+            Node::And(cs) | Node::Or(cs) => cs.iter().all(|&c| self.is_eventual(c)),
+            Node::Next(a) | Node::Globally(a) | Node::Until(_, a) => self.is_eventual(*a),
+            _ => false,
+        }
+    }
+
+    /// Whether `f` is purely universal (`f ≡ G f`): `G a`, and `&`, `|`, `X`, `F`, `R`
+    /// (right side) of purely universal formulas.
+    pub(crate) fn is_universal(&self, f: Fid) -> bool {
+        match self.node(f) {
+            Node::Globally(_) => true,
+            Node::And(cs) | Node::Or(cs) => cs.iter().all(|&c| self.is_universal(c)),
+            Node::Next(a) | Node::Finally(a) | Node::Release(_, a) => self.is_universal(*a),
+            _ => false,
+        }
+    }
+
+    /// Purely eventual and purely universal (`G F a`, `F G a`): insensitive to any
+    /// finite prefix, so `X`, `F` and `G` pass through it.
+    pub(crate) fn is_suspendable(&self, f: Fid) -> bool {
+        self.is_eventual(f) && self.is_universal(f)
     }
 
     /// Whether `f` is a syntactic obligation: a positive boolean combination (under `X`)
