@@ -685,6 +685,25 @@ mod tests {
     }
 
     #[test]
+    fn eventuality_and_universality_rules() {
+        use BinaryOp::*;
+        use UnaryOp::*;
+        let gfb = un(Globally, un(Finally, p("b")));
+        let fgb = un(Finally, un(Globally, p("b")));
+        // F(a & GFb) = Fa & GFb; G(a | FGb) = Ga | FGb; X GFb = GFb; a U GFb = GFb.
+        let t = text(&un(Finally, bin(And, p("a"), gfb.clone())));
+        assert!(t == "Fa & GFb" || t == "GFb & Fa", "{t}");
+        let t = text(&un(Globally, bin(Or, p("a"), fgb.clone())));
+        assert!(t == "Ga | FGb" || t == "FGb | Ga", "{t}");
+        assert_eq!(text(&un(Next, gfb.clone())), "GFb");
+        assert_eq!(text(&bin(Until, p("a"), gfb.clone())), "GFb");
+        assert_eq!(text(&bin(Release, p("a"), fgb.clone())), "FGb");
+        assert_eq!(text(&un(Finally, un(Next, un(Finally, p("a"))))), "XFa");
+        // Not suspendable: F(a & Gb) stays.
+        assert_eq!(text(&un(Finally, bin(And, p("a"), un(Globally, p("b"))))), "F(a & Gb)");
+    }
+
+    #[test]
     fn hash_consing_is_order_independent() {
         let mut s = Store::new();
         let a = s.lit(0, true);
