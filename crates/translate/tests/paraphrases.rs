@@ -33,7 +33,6 @@ fn paraphrases_are_translated_or_refused_never_wrong() {
             }
         }
     }
-    // Measured: 38 of 40 (the two refusals: a leading `before you go to X,` clause and
-    // an ambiguous `from the table in the fridge`).
-    assert!(correct >= 38, "{correct} of {}", set.instructions.len());
+    // Measured: 39 of 40 (the refusal: an ambiguous `from the table in the fridge`).
+    assert!(correct >= 39, "{correct} of {}", set.instructions.len());
 }

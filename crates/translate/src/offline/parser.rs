@@ -227,6 +227,34 @@ impl<'a> Parser<'a> {
             }
         }
         let visited = self.visited();
+        // "visit A only after B" must not put A before B in the sequence of steps
+        // ("visit A but only after B and visit B only after C" is a set of constraints,
+        // not the order the clauses are written in).
+        for c in &self.prog.conjuncts {
+            if let Conjunct::Constraint(Constraint::NotUntil { avoid, until }) = c {
+                if avoid == until {
+                    let span = self.prog.entities[*avoid].span.clone();
+                    return Err(TranslateError::NotUnderstood {
+                        text: self.input.get(span.clone()).unwrap_or_default().to_owned(),
+                        span,
+                        reason: "a place cannot come before itself".into(),
+                    });
+                }
+                let first = |e: &EntityId| visited.iter().position(|v| v == e);
+                if let (Some(a), Some(u)) = (first(avoid), first(until)) {
+                    if a < u {
+                        let span = self.prog.entities[*avoid].span.clone();
+                        return Err(TranslateError::NotUnderstood {
+                            text: self.input.get(span.clone()).unwrap_or_default().to_owned(),
+                            span,
+                            reason: "the order of the steps contradicts `only after`/`until`; \
+                                     say the order once"
+                                .into(),
+                        });
+                    }
+                }
+            }
+        }
         for (span, targets, before) in &self.pending_avoid {
             if targets
                 .iter()
@@ -854,10 +882,78 @@ impl<'a> Parser<'a> {
         {
             return self.refuse(start, "a permission is not a task");
         }
+        // "before you go to X, visit Y": Y, then X.
+        if self.eat_any(&[
+            &["before", "you", "go", "to"],
+            &["before", "going", "to"],
+            &["before", "you", "visit"],
+            &["before", "visiting"],
+            &["before", "you", "head", "to"],
+        ]) {
+            let np = self.np(TOP)?;
+            let later = self.single_entity(start, np)?;
+            self.eat(&[","]);
+            if self.is_avoid_start() || self.done() {
+                return self.refuse(start, "expected what to do before it");
+            }
+            let groups_before = self.groups.len();
+            self.clause(link, position, correction)?;
+            if self.groups.len() != groups_before + 1 {
+                return self.refuse(start, "expected one step to do before it");
+            }
+            // "visit X but before visiting X, visit Y": move Y before the step into X.
+            let new = self.cursor.saturating_sub(1).min(self.groups.len() - 1);
+            let target_group = self.groups.iter().position(|g| {
+                let mut v = Vec::new();
+                collect_visits(&g.items, &mut v);
+                v.contains(&later)
+            });
+            if let Some(k) = target_group {
+                if k != new {
+                    let group = self.groups.remove(new);
+                    let k = if k > new { k - 1 } else { k };
+                    self.groups.insert(k, group);
+                    self.cursor = self.groups.len();
+                }
+                return Ok(());
+            }
+            let ctx = Ctx {
+                link: LinkKind::Then,
+                position: Position::Next,
+                correction: false,
+                start,
+            };
+            return self.add_group(ctx, vec![visit(later)]);
+        }
         // Scope prefixes for avoidance: "after going to X, you must avoid Y".
+        let after_word = matches!(self.word(0), "after" | "once");
         if let Some(scope) = self.scope_prefix()? {
             self.eat(&[","]);
+            // "after you visit X, go to Y": X, then Y (not a conditional like "if", nor a
+            // rule like "after X you have to visit Y").
+            let rule = self.at_any_from(
+                0,
+                &[
+                    &["you", "have", "to"],
+                    &["you", "must"],
+                    &["you", "need", "to"],
+                    &["you", "should"],
+                ],
+            );
             self.preamble();
+            if let (true, Scope::After(first)) = (after_word, &scope) {
+                if !self.is_avoid_start() && !self.done() && !rule {
+                    let first = *first;
+                    let ctx = Ctx {
+                        link,
+                        position,
+                        correction,
+                        start,
+                    };
+                    self.add_group(ctx, vec![visit(first)])?;
+                    return self.clause(LinkKind::Then, Position::Next, false);
+                }
+            }
             return self.avoid_clause(start, Some(scope));
         }
         if self.is_avoid_start() {
@@ -972,8 +1068,11 @@ impl<'a> Parser<'a> {
 
     /// "go to A, but only after visiting B" (a clause of its own after a comma).
     fn only_after_clause(&mut self, start: usize) -> Result<bool> {
-        if !self.at(&["only", "after"]) || self.groups.is_empty() {
+        if !self.at(&["only", "after"]) {
             return Ok(false);
+        }
+        if self.groups.is_empty() {
+            return self.refuse(start, "a leading `only after X` clause: say `do Y after X`");
         }
         self.pos += 2;
         self.eat_any(&[
@@ -984,6 +1083,12 @@ impl<'a> Parser<'a> {
             &["you", "go", "to"],
         ]);
         let np = self.np(TOP)?;
+        if self.list_follows() {
+            return self.refuse(start, "`only after` several places: say their order");
+        }
+        if self.starts_clause() {
+            return self.refuse(start, "a leading `only after X` clause: say `do Y after X`");
+        }
         let until = self.single_entity(start, np)?;
         let targets = self
             .groups
@@ -1000,6 +1105,12 @@ impl<'a> Parser<'a> {
         }
         self.note(start, "not before");
         Ok(true)
+    }
+
+    /// Whether another item of a noun-phrase list follows (`, the garage`, `and the lobby`).
+    fn list_follows(&self) -> bool {
+        matches!(self.word(0), "," | "and" | "or")
+            && matches!(self.word(1), "the" | "a" | "an" | "my" | "any")
     }
 
     fn looks_like_np(&self) -> bool {
@@ -1693,18 +1804,7 @@ impl<'a> Parser<'a> {
             for e in list {
                 // "visit X three times and never revisit it again": no visit beyond
                 // the ones asked for.
-                let asked = self
-                    .prog
-                    .conjuncts
-                    .iter()
-                    .filter_map(|c| match c {
-                        Conjunct::Constraint(
-                            Constraint::Exactly(x, n) | Constraint::AtLeast(x, n),
-                        ) if *x == e => Some(*n),
-                        _ => None,
-                    })
-                    .max()
-                    .unwrap_or(1);
+                let asked = self.asked_visits(e);
                 self.prog
                     .conjuncts
                     .push(Conjunct::Constraint(Constraint::AtMost(e, asked)));
@@ -1713,6 +1813,23 @@ impl<'a> Parser<'a> {
             return Ok(());
         }
         self.avoid_targets(start, scope)
+    }
+
+    /// How many visits of `e` the task asks for (a visit count, else one).
+    fn asked_visits(&self, e: EntityId) -> u32 {
+        self.prog
+            .conjuncts
+            .iter()
+            .filter_map(|c| match c {
+                Conjunct::Constraint(Constraint::Exactly(x, n) | Constraint::AtLeast(x, n))
+                    if *x == e =>
+                {
+                    Some(*n)
+                }
+                _ => None,
+            })
+            .max()
+            .unwrap_or(1)
     }
 
     fn avoid_verb(&mut self) -> bool {
@@ -1853,15 +1970,31 @@ impl<'a> Parser<'a> {
             }
         };
         // "... you must not go to Y after that": avoided once the previous step is done.
+        // "do not visit the kitchen again": no visit beyond the ones already asked for.
+        if !explicit
+            && scope == Scope::Global
+            && self.at_any_from(0, &[&["again"], &["any", "more"], &["anymore"]])
+        {
+            let visited = self.visited();
+            if !targets.iter().all(|t| visited.contains(t)) {
+                return self.refuse(start, "`again` about a place not visited before");
+            }
+            self.eat_any(&[&["again"], &["any", "more"], &["anymore"]]);
+            for &e in &targets {
+                let asked = self.asked_visits(e);
+                self.prog
+                    .conjuncts
+                    .push(Conjunct::Constraint(Constraint::AtMost(e, asked)));
+            }
+            self.note(start, "no more visits");
+            return Ok(());
+        }
         let afterwards = self.eat_any(&[
             &["after", "that"],
             &["afterwards"],
             &["afterward"],
             &["from", "then", "on"],
             &["from", "now", "on"],
-            &["any", "more"],
-            &["anymore"],
-            &["again"],
         ]);
         self.eat_any(&[
             &["at", "all", "costs"],
@@ -2259,6 +2392,9 @@ impl<'a> Parser<'a> {
             ])
         {
             let np = self.np(TOP)?;
+            if self.list_follows() {
+                return self.refuse(ctx.start, "`only after` several places: say their order");
+            }
             let until = self.single_entity(ctx.start, np)?;
             for t in first_targets(&items) {
                 self.prog
