@@ -9,12 +9,13 @@ use limp_translate::OfflineTranslator;
 use limp_translate::eval::{Outcome, evaluate, load};
 use std::path::PathBuf;
 
-#[test]
-fn paraphrases_are_translated_or_refused_never_wrong() {
+/// Translates a labelled set: panics on any wrong formula or unquoted refusal, returns
+/// the number of equivalent answers.
+fn check(file: &str) -> (usize, usize) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures/instructions/paraphrases.json");
+        .join("../../fixtures/instructions")
+        .join(file);
     let set = load(&path).unwrap();
-    assert!(set.instructions.len() >= 30);
     let report = evaluate(&OfflineTranslator::new(), &set, None).unwrap();
     let mut correct = 0;
     for (row, item) in report.rows.iter().zip(&set.instructions) {
@@ -33,6 +34,22 @@ fn paraphrases_are_translated_or_refused_never_wrong() {
             }
         }
     }
+    (correct, set.instructions.len())
+}
+
+#[test]
+fn paraphrases_are_translated_or_refused_never_wrong() {
+    let (correct, total) = check("paraphrases.json");
+    assert!(total >= 30);
     // Measured: 39 of 40 (the refusal: an ambiguous `from the table in the fridge`).
-    assert!(correct >= 39, "{correct} of {}", set.instructions.len());
+    assert!(correct >= 39, "{correct} of {total}");
+}
+
+/// The second batch (`fresh.json`), written after the paraphrase work: 10 of 20 at first
+/// (no wrong answer), 17 of 20 after the fixes it prompted.
+#[test]
+fn fresh_phrasings_are_translated_or_refused_never_wrong() {
+    let (correct, total) = check("fresh.json");
+    assert_eq!(total, 20);
+    assert!(correct >= 17, "{correct} of {total}");
 }

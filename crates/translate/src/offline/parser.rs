@@ -176,6 +176,8 @@ pub struct Parser<'a> {
     /// Global avoidances (phrase span, avoided entities, places visited when it was
     /// said), checked against the visits added after it once the whole text is read.
     pending_avoid: Vec<(Range<usize>, Vec<EntityId>, Vec<EntityId>)>,
+    /// A leading "without going near X," waiting for the clause it scopes.
+    pending_clause_avoid: Option<(usize, Vec<EntityId>)>,
 }
 
 impl<'a> Parser<'a> {
@@ -202,6 +204,7 @@ impl<'a> Parser<'a> {
             pending_strict: None,
             np_stack: Vec::new(),
             pending_avoid: Vec::new(),
+            pending_clause_avoid: None,
         }
     }
 
@@ -225,6 +228,9 @@ impl<'a> Parser<'a> {
                     }),
                 ]);
             }
+        }
+        if let Some((start, _)) = self.pending_clause_avoid.take() {
+            return self.refuse(start, "nothing to scope this avoidance to");
         }
         let visited = self.visited();
         // "visit A only after B" must not put A before B in the sequence of steps
@@ -1304,6 +1310,17 @@ impl<'a> Parser<'a> {
             Some(n) if explicit || n >= 1 => {
                 self.eat(&["only"]);
                 // "at least once or more", "twice or more", "three times or fewer".
+                // "twice, no more" / "once, no more, no less": exactly.
+                if kind == CountKind::Exactly {
+                    self.eat_any(&[
+                        &[",", "no", "more", ",", "no", "less"],
+                        &["no", "more", ",", "no", "less"],
+                        &["no", "more", "no", "less"],
+                        &[",", "no", "more"],
+                        &["and", "no", "more"],
+                        &["no", "more"],
+                    ]);
+                }
                 let kind = if matches!(kind, CountKind::Exactly | CountKind::AtLeast)
                     && self.eat_any(&[&["or", "more"], &["or", "more", "times"]])
                 {
@@ -1703,6 +1720,9 @@ impl<'a> Parser<'a> {
             &["on", "the", "way", "to"],
             &["on", "your", "way", "to"],
             &["when", "you", "go", "to"],
+            &["while", "you", "go", "to"],
+            &["while", "you", "head", "to"],
+            &["as", "you", "go", "to"],
             &["while", "heading", "to"],
             &["when", "heading", "to"],
         ]) {
@@ -1926,17 +1946,39 @@ impl<'a> Parser<'a> {
             self.note(start, "not before");
             return Ok(());
         }
+        // "never visit X more than once": at most that many.
+        if scope.is_none() && self.at(&["more", "than"]) {
+            let save = self.pos;
+            self.pos += 2;
+            let Some(n) = self.count_phrase_times() else {
+                self.pos = save;
+                return self.refuse(start, "cannot map this count");
+            };
+            for &t in &targets {
+                self.prog
+                    .conjuncts
+                    .push(Conjunct::Constraint(Constraint::AtMost(t, n)));
+            }
+            self.note(start, "visit count");
+            return Ok(());
+        }
         // "do not go to X until Y", "do not visit X before Y".
         if scope.is_none() && self.eat_any(&[&["until"], &["till"], &["before"], &["unless"]]) {
             self.eat_any(&[
                 &["you", "have", "visited"],
                 &["you", "have", "been", "to"],
+                &["you", "have", "reached"],
+                &["you", "have", "gone", "to"],
+                &["you", "have", "seen"],
                 &["you", "visit"],
                 &["you", "go", "to"],
+                &["you", "get", "to"],
+                &["you", "arrive", "at"],
                 &["you", "see"],
                 &["you", "reach"],
                 &["after", "visiting"],
                 &["visiting"],
+                &["reaching"],
                 &["going", "to"],
             ]);
             let np = self.np(TOP)?;
@@ -2043,6 +2085,19 @@ impl<'a> Parser<'a> {
                 self.note(start, "avoid after the trigger");
             }
             Scope::Clause => {
+                // "Without passing X, head to Y": the clause after the comma.
+                let next = self.pos + 1;
+                let leading = self.groups.is_empty()
+                    || (self.at(&[","])
+                        && self
+                            .toks
+                            .get(next)
+                            .is_some_and(|t| !matches!(t.text.as_str(), "then" | "and" | "but")));
+                if leading && self.toks[start].text == "without" {
+                    self.pending_clause_avoid = Some((start, targets.to_vec()));
+                    self.note(start, "avoid on the way");
+                    return Ok(());
+                }
                 let Some(group) = self.groups.last_mut() else {
                     return self.refuse(start, "nothing to scope this avoidance to");
                 };
@@ -2067,10 +2122,22 @@ impl<'a> Parser<'a> {
                     }
                 }
                 if !found {
-                    return self.refuse(
+                    // "never go near the cat while you go to the laptop": the scope names
+                    // the step itself.
+                    let step = Item::Step(Step {
+                        kind: StepKind::Visit {
+                            target,
+                            except: vec![],
+                        },
+                        avoid: targets.to_vec(),
+                    });
+                    let ctx = Ctx {
+                        link: LinkKind::Then,
+                        position: Position::Next,
+                        correction: false,
                         start,
-                        "the place named in this scope is not a step of the task",
-                    );
+                    };
+                    self.add_group(ctx, vec![step])?;
                 }
                 self.note(start, "avoid on the way to a step");
             }
@@ -2772,6 +2839,10 @@ impl<'a> Parser<'a> {
             Position::After(k) => (k + 1).min(self.groups.len()),
             Position::End => self.groups.len(),
         };
+        let mut items = items;
+        if let Some((_, targets)) = self.pending_clause_avoid.take() {
+            for_each_visit(&mut items, &mut |s| s.avoid.extend_from_slice(&targets));
+        }
         self.groups.insert(index, Group { items });
         self.cursor = index + 1;
         if let Some((base, n)) = self.repeat_base {
@@ -2980,6 +3051,10 @@ impl<'a> Parser<'a> {
             &["every"],
         ]) {
             indefinite = true;
+        } else if self.at(&["both", "the"]) {
+            self.pos += 1;
+            self.eat(&["the"]);
+            definite = true;
         } else if self.eat_any(&[
             &["the"],
             &["my"],
@@ -3044,7 +3119,13 @@ impl<'a> Parser<'a> {
                     self.word(1),
                     "you" | "i" | "we" | "not" | "never" | "be" | "find" | "go"
                 );
-            if is_function_word(&w) && !noun_can {
+            let noun_stand = w == "stand"
+                && !words.is_empty()
+                && !matches!(
+                    self.word(1),
+                    "by" | "next" | "near" | "close" | "beside" | "in"
+                );
+            if is_function_word(&w) && !noun_can && !noun_stand {
                 break;
             }
             if !words.is_empty()
