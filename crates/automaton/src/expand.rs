@@ -461,6 +461,11 @@ impl Expander {
         let dominates = |d: &(Vec<u32>, Vec<Lit>, Ref), c: &(Vec<u32>, Vec<Lit>, Ref)| {
             subset(&d.0, &c.0) && stronger(&c.1, &d.1)
         };
+        // The pairwise dominance test is quadratic: skipped on very wide states
+        // (`Fp1 & … & Fp12` has 4096 transitions per state, none dominated).
+        if items.len() > 48 {
+            return items;
+        }
         let mut out = Vec::with_capacity(items.len());
         for (i, c) in items.iter().enumerate() {
             let mut dom = FALSE;

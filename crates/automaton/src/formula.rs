@@ -700,7 +700,10 @@ mod tests {
         assert_eq!(text(&bin(Release, p("a"), fgb.clone())), "FGb");
         assert_eq!(text(&un(Finally, un(Next, un(Finally, p("a"))))), "XFa");
         // Not suspendable: F(a & Gb) stays.
-        assert_eq!(text(&un(Finally, bin(And, p("a"), un(Globally, p("b"))))), "F(a & Gb)");
+        assert_eq!(
+            text(&un(Finally, bin(And, p("a"), un(Globally, p("b"))))),
+            "F(a & Gb)"
+        );
     }
 
     #[test]

@@ -110,7 +110,7 @@ impl<A: Clone + Ord + Display> Tgba<A> {
             let trusted = exp.store.is_obligation(root);
             // Without a syntactic guarantee the WDBA is only worth trying (it must then
             // pass two product checks) on small automata.
-            if aut.len() > 1 && aut.len() <= if trusted { 512 } else { 64 } {
+            if aut.len() > 1 && aut.len() <= if trusted { 256 } else { 64 } {
                 let limit = 4 * aut.len() + 16;
                 if let Some(dba) = reduce::wdba(&mut exp.bdd, &aut, limit) {
                     let mut w = dba.to_aut(false);
@@ -240,11 +240,16 @@ fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
             }
             items.push((promised, conj, letters));
         };
-        // Few letter classes: split `T` by letters, then take the prime implicants of
-        // each (monotone) rest, which are exact. Many (`G p1 | … | G p12`): the cover
-        // of `T` over all its variables avoids enumerating the letter classes.
+        // Few letter classes, or few whose rest is not a single cube: split `T` by
+        // letters, then take the prime implicants of each (monotone) rest, which are
+        // exact. Otherwise (`G p1 | … | G p12`: 4096 classes, each a disjunction) the
+        // cover of `T` over all its variables avoids enumerating the letter classes.
         let pieces = exp.split(t, n_atoms);
-        if pieces.len() <= 64 {
+        let disjunctive = pieces
+            .iter()
+            .filter(|&&(_, rest)| exp.bdd.as_cube(rest).is_none())
+            .count();
+        if pieces.len() <= 64 || disjunctive <= 64 {
             for &(ag, rest) in pieces.iter() {
                 if let Some(cube) = exp.bdd.as_cube(rest) {
                     transition(ag, &cube);
