@@ -25,9 +25,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Measured (equivalent, wrong) per dataset: a regression floor and ceiling.
-const LIFTED: (usize, usize) = (461, 45);
+const LIFTED: (usize, usize) = (462, 41);
 const OSM: (usize, usize) = (428, 81);
-const CLEANUP: (usize, usize) = (284, 11);
+const CLEANUP: (usize, usize) = (284, 10);
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nl2ltl/lang2ltl/data")

@@ -125,6 +125,7 @@ fn expand<'a>(word: &'a str, next: Option<&str>) -> Vec<&'a str> {
         "nextto" => vec!["next", "to"],
         "watchout" => vec!["watch", "out"],
         "into" => vec!["in"],
+        "thru" => vec!["through"],
         "onto" => vec!["on"],
         _ => vec![word],
     }

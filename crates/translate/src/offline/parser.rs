@@ -55,6 +55,35 @@ enum Position {
     End,
 }
 
+/// Phrasings of a task repeated forever (refused: a plan is finite).
+const FOREVER: &[&[&str]] = &[
+    &["again", "and", "again"],
+    &["over", "and", "over"],
+    &["time", "and", "again"],
+    &["infinitely"],
+    &["indefinitely"],
+    &["repeatedly"],
+    &["continuously"],
+    &["continually"],
+    &["endlessly"],
+    &["perpetually"],
+    &["constantly"],
+    &["forever"],
+    &["infinite"],
+    &["keep", "visiting"],
+    &["keep", "going"],
+    &["keep", "moving"],
+    &["keep", "on"],
+    &["continue"],
+    &["do", "not", "stop"],
+    &["never", "stop"],
+    &["all", "the", "time"],
+    &["without", "stopping"],
+    &["without", "end"],
+    &["every", "time"],
+    &["whenever"],
+];
+
 /// Order phrases after an enumeration (also after a comma).
 const ORDER_PHRASES: &[&[&str]] = &[
     &["in", "any", "order"],
@@ -397,33 +426,6 @@ impl<'a> Parser<'a> {
     /// "keep visiting X", "visit X infinitely often", "again and again": a task repeated
     /// forever has no finite plan (it is not co-safe), so it is refused, never shortened.
     fn refuse_forever(&self) -> Result<()> {
-        const FOREVER: &[&[&str]] = &[
-            &["again", "and", "again"],
-            &["over", "and", "over"],
-            &["time", "and", "again"],
-            &["infinitely"],
-            &["indefinitely"],
-            &["repeatedly"],
-            &["continuously"],
-            &["continually"],
-            &["endlessly"],
-            &["perpetually"],
-            &["constantly"],
-            &["forever"],
-            &["infinite"],
-            &["keep", "visiting"],
-            &["keep", "going"],
-            &["keep", "moving"],
-            &["keep", "on"],
-            &["continue"],
-            &["do", "not", "stop"],
-            &["never", "stop"],
-            &["all", "the", "time"],
-            &["without", "stopping"],
-            &["without", "end"],
-            &["every", "time"],
-            &["whenever"],
-        ];
         if self.at_any_from(0, FOREVER) {
             return self.refuse(
                 self.pos,
@@ -434,43 +436,45 @@ impl<'a> Parser<'a> {
     }
 
     fn skip_fillers(&mut self) {
-        while self.eat_any(&[
-            &["please"],
-            &["kindly"],
-            &["hey"],
-            &["hi"],
-            &["ok"],
-            &["okay"],
-            &["now"],
-            &["well"],
-            &["so"],
-            &["also", "please"],
-            &["for", "me"],
-            &["at", "all", "costs"],
-            &["if", "you", "can"],
-            &["if", "possible"],
-            &["as", "well"],
-            &["again"],
-            &["too"],
-            &["quickly"],
-            &["carefully"],
-            &["slowly"],
-            &["safely"],
-            &["thanks"],
-            &["thank", "you"],
-            &["instead"],
-            &["robot"],
-            &["eventually"],
-            &["later"],
-            &["sometime", "later"],
-            &["sometime", "afterwards"],
-            &["sometime", "afterward"],
-            &["sometime"],
-            &["at", "some", "point"],
-            &["in", "the", "future"],
-            &["along", "the", "way"],
-            &["on", "your", "travels"],
-        ]) {}
+        while !self.at_any_from(0, FOREVER)
+            && self.eat_any(&[
+                &["please"],
+                &["kindly"],
+                &["hey"],
+                &["hi"],
+                &["ok"],
+                &["okay"],
+                &["now"],
+                &["well"],
+                &["so"],
+                &["also", "please"],
+                &["for", "me"],
+                &["at", "all", "costs"],
+                &["if", "you", "can"],
+                &["if", "possible"],
+                &["as", "well"],
+                &["again"],
+                &["too"],
+                &["quickly"],
+                &["carefully"],
+                &["slowly"],
+                &["safely"],
+                &["thanks"],
+                &["thank", "you"],
+                &["instead"],
+                &["robot"],
+                &["eventually"],
+                &["later"],
+                &["sometime", "later"],
+                &["sometime", "afterwards"],
+                &["sometime", "afterward"],
+                &["sometime"],
+                &["at", "some", "point"],
+                &["in", "the", "future"],
+                &["along", "the", "way"],
+                &["on", "your", "travels"],
+            ])
+        {}
     }
 
     fn connector(&mut self) -> Option<LinkKind> {
@@ -866,6 +870,23 @@ impl<'a> Parser<'a> {
         if self.only_after_clause(start)? {
             return Ok(());
         }
+        // "you can visit X", "you may go to Y": a permission, not a task (but "you can
+        // visit X at most once" is a limit).
+        let limit = (self.pos..self.end).any(|i| {
+            matches!(
+                self.toks[i].text.as_str(),
+                "most" | "more" | "fewer" | "less" | "once" | "twice" | "times" | "never"
+            )
+        });
+        if (self.at(&["you", "can"]) || self.at(&["you", "may"]))
+            && !limit
+            && !matches!(
+                self.word(2),
+                "never" | "not" | "either" | "find" | "only" | "also" | "now"
+            )
+        {
+            return self.refuse(start, "a permission is not a task");
+        }
         self.preamble();
         if self.done() {
             return self.refuse(start, "expected an instruction");
@@ -878,15 +899,6 @@ impl<'a> Parser<'a> {
         }
         if self.repeat_clause(start)? {
             return Ok(());
-        }
-        // "you can visit X", "you may go to Y": a permission, not a task.
-        if (self.at(&["you", "can"]) || self.at(&["you", "may"]))
-            && !matches!(
-                self.word(2),
-                "never" | "not" | "either" | "find" | "only" | "also" | "now"
-            )
-        {
-            return self.refuse(start, "a permission is not a task");
         }
         // "before you go to X, visit Y": Y, then X.
         if self.eat_any(&[
@@ -3484,6 +3496,10 @@ impl<'a> Parser<'a> {
         ];
         // "go through A into B": in a visit, `into` is where the robot goes next.
         if self.frame == Some(Frame::Visit) && self.original(0) == "into" {
+            return true;
+        }
+        if self.word(0) == "on" && number(self.word(1)).is_some() {
+            // "on five separate occasions"
             return true;
         }
         STOPS.iter().any(|s| self.at(s))
