@@ -13,7 +13,7 @@
 //!    backtracking ([`paths`]);
 //! 5. transition-based generalised Büchi automata ([`Tgba`]) for any formula, their
 //!    emptiness check, and language equivalence/inclusion with a counterexample lasso
-//!    word ([`equivalent`], [`includes`]);
+//!    word ([`equivalent`], [`inclusion`]);
 //! 6. printers: HOA v1, DOT and JSON ([`print`]).
 //!
 //! ```

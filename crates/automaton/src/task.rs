@@ -15,13 +15,17 @@
 //! # Construction
 //!
 //! 1. Formula progression, symbolically: a state is a canonical BDD of pending
-//!    obligations (see [`crate::expand`]); its successors and their guards are read off
-//!    the one-step expansion. The residual after reading `σ` is `prog(φ, σ)`.
+//!    obligations (module `expand`); its successors and their guards are read off
+//!    the one-step expansion `T` by walking the paths of its atom levels (each path a
+//!    cube of letters, so most guards need no BDD of their own; targets reached by
+//!    several paths get their guard from `T`). The residual after reading `σ` is
+//!    `prog(φ, σ)`.
 //! 2. The "rest holds on `last^ω`" check: residual `r` reached by letter `σ` accepts iff
 //!    `σ^ω ⊨ r`, a propositional condition on `σ` (temporal operators collapse on a
 //!    constant word). Each state is therefore a pair (residual, accept bit).
-//! 3. Moore partition refinement (the DFA analogue of Hopcroft's algorithm) merges
-//!    language-equivalent states: the result is the minimal complete DFA of the
+//! 3. Hopcroft's partition refinement over symbolic letters (a splitter class splits
+//!    every class by the letters leading into it) merges language-equivalent states:
+//!    the result is the minimal complete DFA of the
 //!    lasso-reading language. All states from which no accepting trace exists merge
 //!    into the rejecting sink "violated"; the accepting state whose every transition
 //!    loops or goes to "violated" is the sink "done" (for `F a & G !b`, "done" keeps the

@@ -1,18 +1,30 @@
 //! Transition-based generalised Büchi automata (TGBA) for any LTL formula, their
 //! degeneralisation into state-based Büchi automata, and the emptiness check.
 //!
-//! # Construction (Couvreur 1999, as in Spot's `ltl2tgba_fm`)
+//! # Construction (Couvreur 1999, as in Spot's `ltl2tgba_fm`, then Spot's post-processing)
 //!
-//! 1. Pre-simplification into hash-consed NNF (module `formula`).
+//! 1. Pre-simplification into hash-consed NNF (module `formula`), with the pure
+//!    eventuality/universality rules.
 //! 2. The symbolic tableau of module `expand`, with one *promise* variable `P[f]` per
-//!    eventuality `f` (`F`, `U`, `M`): states are canonical BDDs of obligations, and a
+//!    eventuality `f` (`F`, `U`, `M`): states are conjunctions of obligations, and a
 //!    transition that does not promise `P[f]` belongs to acceptance set `f` (the
-//!    eventuality was fulfilled or is not pending).
+//!    eventuality was fulfilled or is not pending). The transitions of a state are the
+//!    prime implicants of its expansion `T` (letters, minimal promises, weakest
+//!    successor); a disjunctive successor gives one nondeterministic edge per prime.
+//!    Cheap syntactic implication between obligations drops implied obligations from
+//!    successors and the letters of dominated transitions (`Gp & (GFp | FGq)` → `Gp`).
 //! 3. Transitions to the same successor with the same acceptance marks are merged
 //!    (guards are BDDs, printed as irredundant sums of products); a transition whose
 //!    letters are covered by one to the same successor with strictly more marks is
-//!    dropped (it is dominated).
-//! 4. Useless-SCC removal: states that cannot reach an accepting strongly connected
+//!    dropped (it is dominated). States with equal expansions are one state, and
+//!    bisimilar states are merged.
+//! 4. Post-processing (module `reduce`, [`Tgba::new`] only): useless-SCC removal,
+//!    direct-simulation reduction (quotient and "little brothers"), and WDBA
+//!    minimisation when the result is smaller and the formula is an obligation
+//!    (trusted for syntactic obligations, otherwise checked by two product emptiness
+//!    checks against the negation's tableau); the WDBA has one acceptance set named
+//!    `WDBA`.
+//! 5. Useless-SCC removal: states that cannot reach an accepting strongly connected
 //!    component are removed, and marks outside accepting SCCs are cleared.
 //!
 //! A run is accepting iff it takes transitions of every acceptance set infinitely often.
@@ -240,7 +252,7 @@ fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
             }
             items.push((promised, conj, letters));
         };
-        // Few letter classes, or few whose rest is not a single cube: split `T` by
+        // Up to 1024 letter classes, or few whose rest is not a single cube: split `T` by
         // letters, then take the prime implicants of each (monotone) rest, which are
         // exact. Otherwise (`G p1 | … | G p12`: 4096 classes, each a disjunction) the
         // cover of `T` over all its variables avoids enumerating the letter classes.
@@ -249,7 +261,7 @@ fn tableau(exp: &mut Expander, root: Fid, k: usize) -> (Vec<Ref>, RawEdges) {
             .iter()
             .filter(|&&(_, rest)| exp.bdd.as_cube(rest).is_none())
             .count();
-        if pieces.len() <= 64 || disjunctive <= 64 {
+        if pieces.len() <= 1024 || disjunctive <= 64 {
             for &(ag, rest) in pieces.iter() {
                 if let Some(cube) = exp.bdd.as_cube(rest) {
                     transition(ag, &cube);
