@@ -147,6 +147,103 @@ fn commonsense_and_unknown_verbs_are_refused_with_the_span() {
     }
 }
 
+#[test]
+fn general_english_beyond_the_development_set() {
+    // Phrasings written for this test (rules of English, not dataset sentences).
+    let cases = [
+        ("go to the kitchen sequentially", "F near[kitchen]"),
+        (
+            "visit the library followed by the lobby",
+            "F(near[library] & F near[lobby])",
+        ),
+        (
+            "do not visit the garage or the library before the kitchen",
+            "!near[garage] U near[kitchen] & !near[library] U near[kitchen]",
+        ),
+        (
+            "do not visit the garage without visiting the kitchen",
+            "!near[garage] U near[kitchen]",
+        ),
+        (
+            "go to the kitchen, and you must not go to the garage after that",
+            "F near[kitchen] & G(near[kitchen] -> G !near[garage])",
+        ),
+        (
+            "go to the red or yellow room",
+            "F near[red_room] | F near[yellow_room]",
+        ),
+        (
+            "go through the hall into the kitchen",
+            "F(near[hall] & F near[kitchen])",
+        ),
+        (
+            "visit the garage two or more times",
+            "F(near[garage] & F(!near[garage] & F near[garage]))",
+        ),
+        (
+            "Before you go to the sink, visit the fridge.",
+            "F(near[fridge] & F near[sink])",
+        ),
+        (
+            "go to the sink without going near the oven",
+            "F near[sink] & G !near[oven]",
+        ),
+        (
+            "go to the sink without going near the oven, then go to the door",
+            "!near[oven] U (near[sink] & F near[door])",
+        ),
+        (
+            "Go to the dish washer, the sink and the oven, in any order.",
+            "F near[dish_washer] & F near[sink] & F near[oven]",
+        ),
+        (
+            "Move to the tree, then the lamp, in that exact order.",
+            "F(near[tree] & F near[lamp]) & !near[lamp] U near[tree]",
+        ),
+    ];
+    for (text, want) in cases {
+        assert_eq!(translate(text).unwrap(), want, "{text}");
+    }
+}
+
+#[test]
+fn ambiguous_or_unbounded_phrasings_are_refused_with_the_span() {
+    for (text, quoted) in [
+        ("keep visiting the kitchen", "keep visiting the kitchen"),
+        ("visit the kitchen again and again", "again and again"),
+        ("you can go to the kitchen", "you can go to the kitchen"),
+        (
+            "keep away from the garage and then visit the garage",
+            "keep away from the garage",
+        ),
+        (
+            "visit the library but only after visiting the garage and visit the garage only after visiting the kitchen",
+            "the library",
+        ),
+        ("go to one of the chairs and then to the other", "the other"),
+        (
+            "if you visit the sofa, go to the door",
+            "if you visit the sofa, go to the door",
+        ),
+        (
+            "after you visit the sofa you have to visit the door",
+            "after you visit the sofa you have to visit the door",
+        ),
+        (
+            "put the can from the table in the fridge",
+            "put the can from the table in the fridge",
+        ),
+    ] {
+        match OfflineTranslator::new().translate(text) {
+            Err(TranslateError::NotUnderstood { span, text: q, .. }) => {
+                assert_eq!(&text[span], q);
+                assert_eq!(q, quoted, "{text}");
+            }
+            other => panic!("{text}: expected a refusal, got {other:?}"),
+        }
+    }
+}
+
 /// Lang2LTL's grounded Providence commands (`F(a & F(b))`, `G(!a) & F(b)`, ...): the
 /// translator never panics, refusals quote a span, and for the templates in our fragment
 /// the structure matches (landmarks become near[...] atoms).

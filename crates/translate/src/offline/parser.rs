@@ -972,6 +972,16 @@ impl<'a> Parser<'a> {
                     return self.clause(LinkKind::Then, Position::Next, false);
                 }
             }
+            if matches!(scope, Scope::After(_)) && !self.is_avoid_start() && !self.done() {
+                return self.refuse(
+                    start,
+                    if rule {
+                        "a rule (after X you have to do Y) is a reaction, not one task"
+                    } else {
+                        "a condition (if/when X) on a step is not one task"
+                    },
+                );
+            }
             return self.avoid_clause(start, Some(scope));
         }
         if self.is_avoid_start() {
