@@ -89,6 +89,11 @@ const ORDER_PHRASES: &[&[&str]] = &[
     &["in", "any", "order"],
     &["in", "whatever", "order"],
     &["in", "no", "particular", "order"],
+    &["in", "no", "specific", "order"],
+    &["in", "an", "arbitrary", "order"],
+    &["in", "arbitrary", "order"],
+    &["in", "any", "order", "you", "like"],
+    &["in", "whatever", "order", "you", "like"],
     &["in", "that", "order"],
     &["in", "this", "order"],
     &["in", "that", "exact", "order"],
@@ -1332,6 +1337,14 @@ impl<'a> Parser<'a> {
             Some(n) if explicit || n >= 1 => {
                 self.eat(&["only"]);
                 // "at least once or more", "twice or more", "three times or fewer".
+                // "two times at most", "once at least".
+                let kind = if kind == CountKind::Exactly && self.eat(&["at", "most"]) {
+                    CountKind::AtMost
+                } else if kind == CountKind::Exactly && self.eat(&["at", "least"]) {
+                    CountKind::AtLeast
+                } else {
+                    kind
+                };
                 // "twice, no more" / "once, no more, no less": exactly.
                 if kind == CountKind::Exactly {
                     self.eat_any(&[
@@ -1644,6 +1657,8 @@ impl<'a> Parser<'a> {
             || self.at(&["you", "should", "avoid"])
             || self.at(&["always", "avoid"])
             || self.at(&["always", "stay", "away", "from"])
+            || self.at(&["always", "keep", "away", "from"])
+            || self.at(&["always", "stay", "clear", "of"])
     }
 
     /// Scope phrases before an avoidance.
@@ -1817,6 +1832,9 @@ impl<'a> Parser<'a> {
             }
         } else if self.eat_any(&[
             &["avoid", "visiting"],
+            &["avoid", "reaching"],
+            &["avoid", "entering"],
+            &["avoid", "approaching"],
             &["avoid", "going", "near"],
             &["avoid", "going", "close", "to"],
             &["avoid", "going", "to"],
@@ -1836,6 +1854,8 @@ impl<'a> Parser<'a> {
             &["you", "should", "avoid"],
             &["always", "avoid"],
             &["always", "stay", "away", "from"],
+            &["always", "keep", "away", "from"],
+            &["always", "stay", "clear", "of"],
         ]) {
         } else {
             return self.refuse(start, "cannot map what to avoid");
@@ -1968,6 +1988,22 @@ impl<'a> Parser<'a> {
             self.note(start, "not before");
             return Ok(());
         }
+        // "never visit X fewer than three times": at least that many.
+        if scope.is_none() && (self.at(&["less", "than"]) || self.at(&["fewer", "than"])) {
+            let save = self.pos;
+            self.pos += 2;
+            let Some(n) = self.count_phrase_times() else {
+                self.pos = save;
+                return self.refuse(start, "cannot map this count");
+            };
+            for &t in &targets {
+                self.prog
+                    .conjuncts
+                    .push(Conjunct::Constraint(Constraint::AtLeast(t, n)));
+            }
+            self.note(start, "visit count");
+            return Ok(());
+        }
         // "never visit X more than once": at most that many.
         if scope.is_none() && self.at(&["more", "than"]) {
             let save = self.pos;
@@ -1985,6 +2021,11 @@ impl<'a> Parser<'a> {
             return Ok(());
         }
         // "do not go to X until Y", "do not visit X before Y".
+        let save_costs = self.pos;
+        self.eat(&["at", "all", "costs"]);
+        if !self.at_any_from(0, &[&["until"], &["till"], &["before"], &["unless"]]) {
+            self.pos = save_costs;
+        }
         if scope.is_none() && self.eat_any(&[&["until"], &["till"], &["before"], &["unless"]]) {
             self.eat_any(&[
                 &["you", "have", "visited"],
@@ -1997,6 +2038,8 @@ impl<'a> Parser<'a> {
                 &["you", "get", "to"],
                 &["you", "arrive", "at"],
                 &["you", "see"],
+                &["you", "observe"],
+                &["you", "move", "to"],
                 &["you", "reach"],
                 &["after", "visiting"],
                 &["visiting"],
@@ -2397,6 +2440,8 @@ impl<'a> Parser<'a> {
             &["one", "after", "another"],
             &["respectively"],
             &["sequentially"],
+            &["consecutively"],
+            &["in", "succession"],
         ]) || enumerated_then
         {
             Order::Sequence
@@ -2404,7 +2449,12 @@ impl<'a> Parser<'a> {
             self.eat_any(&[
                 &["in", "any", "order"],
                 &["in", "whatever", "order"],
+                &["in", "any", "order", "you", "like"],
+                &["in", "whatever", "order", "you", "like"],
                 &["in", "no", "particular", "order"],
+                &["in", "no", "specific", "order"],
+                &["in", "an", "arbitrary", "order"],
+                &["in", "arbitrary", "order"],
             ]);
             Order::Any
         };
@@ -3028,7 +3078,10 @@ impl<'a> Parser<'a> {
         }
         // Pronouns.
         if matches!(self.word(0), "it" | "them" | "that" | "this")
-            && (self.word(1).is_empty() || is_function_word(self.word(1)) || self.word(1) == ",")
+            && (self.word(1).is_empty()
+                || is_function_word(self.word(1))
+                || ends_noun_phrase(self.word(1))
+                || self.word(1) == ",")
             && !(self.word(0) == "that" && self.word(1) == "is")
         {
             let Some(e) = self.last_top else {
@@ -3462,6 +3515,9 @@ impl<'a> Parser<'a> {
             &["in", "any", "order"],
             &["in", "whatever", "order"],
             &["in", "no", "particular", "order"],
+            &["in", "no", "specific", "order"],
+            &["in", "an", "arbitrary", "order"],
+            &["in", "arbitrary", "order"],
             &["in", "that"],
             &["in", "this", "order"],
             &["in", "this", "exact"],
