@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Measured (equivalent, wrong) per dataset: a regression floor and ceiling.
-const LIFTED: (usize, usize) = (500, 41);
+const LIFTED: (usize, usize) = (523, 41);
 const OSM: (usize, usize) = (428, 81);
 const CLEANUP: (usize, usize) = (284, 10);
 

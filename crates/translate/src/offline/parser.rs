@@ -212,6 +212,8 @@ pub struct Parser<'a> {
     pending_avoid: Vec<(Range<usize>, Vec<EntityId>, Vec<EntityId>)>,
     /// A leading "without going near X," waiting for the clause it scopes.
     pending_clause_avoid: Option<(usize, Vec<EntityId>)>,
+    /// The current clause is said with a modal ("you have to", "you must").
+    clause_modal: bool,
 }
 
 impl<'a> Parser<'a> {
@@ -239,6 +241,7 @@ impl<'a> Parser<'a> {
             np_stack: Vec::new(),
             pending_avoid: Vec::new(),
             pending_clause_avoid: None,
+            clause_modal: false,
         }
     }
 
@@ -681,8 +684,198 @@ impl<'a> Parser<'a> {
                 self.relocate_last(p);
             } else {
                 self.pos = save;
+                self.after_phrase_final()?;
             }
         }
+        Ok(())
+    }
+
+    /// Passive tasks: "the kitchen must be visited", "make sure the kitchen and the garage
+    /// are all visited" (visits in any order), "the kitchen must be avoided", "the kitchen
+    /// and the garage cannot be visited at any time" (avoided throughout). Anything else
+    /// after the noun phrase is left to the other clause forms, as if never read.
+    fn passive_clause(
+        &mut self,
+        link: LinkKind,
+        position: Position,
+        correction: bool,
+        start: usize,
+    ) -> Result<bool> {
+        let before = self.pos;
+        if self.at(&["make", "sure"]) && matches!(self.word(2), "the" | "that" | "both" | "all") {
+            self.pos += 2;
+            self.eat(&["that"]);
+        }
+        if !self.looks_like_np() || self.starts_clause() {
+            self.pos = before;
+            return Ok(false);
+        }
+        let saved = (
+            self.pos,
+            self.prog.entities.len(),
+            self.prog.notes.len(),
+            self.last_top,
+            self.last_indefinite,
+            self.frame,
+        );
+        let restore = |p: &mut Self| {
+            p.pos = before.min(saved.0);
+            p.prog.entities.truncate(saved.1);
+            p.prog.notes.truncate(saved.2);
+            p.last_top = saved.3;
+            p.last_indefinite = saved.4;
+            p.frame = saved.5;
+        };
+        // The subject list (np_list would stop before "the library are ...").
+        let mut items = Vec::new();
+        loop {
+            let Ok(np) = self.np(TOP) else {
+                restore(self);
+                return Ok(false);
+            };
+            items.push(np);
+            if !self.eat_any(&[&[",", "and"], &[","], &["and"]]) {
+                break;
+            }
+        }
+        let list = NpList { items, or: false };
+        const VISITED: &[&[&str]] = &[
+            &["must", "be", "visited"],
+            &["must", "be", "reached"],
+            &["should", "be", "visited"],
+            &["should", "be", "reached"],
+            &["has", "to", "be", "visited"],
+            &["have", "to", "be", "visited"],
+            &["need", "to", "be", "visited"],
+            &["needs", "to", "be", "visited"],
+            &["are", "all", "visited"],
+            &["are", "visited"],
+            &["is", "visited"],
+        ];
+        const AVOIDED: &[&[&str]] = &[
+            &["must", "be", "avoided"],
+            &["should", "be", "avoided"],
+            &["has", "to", "be", "avoided"],
+            &["have", "to", "be", "avoided"],
+            &["can", "not", "be", "visited"],
+            &["can", "not", "be", "reached"],
+            &["cannot", "be", "visited"],
+            &["cannot", "be", "reached"],
+            &["must", "not", "be", "visited"],
+            &["must", "not", "be", "reached"],
+            &["must", "never", "be", "visited"],
+            &["must", "never", "be", "reached"],
+            &["should", "not", "be", "visited"],
+            &["should", "never", "be", "visited"],
+            &["should", "never", "be", "reached"],
+        ];
+        let visited = self.eat_any(VISITED);
+        let avoided = !visited && self.eat_any(AVOIDED);
+        if !visited && !avoided {
+            restore(self);
+            return Ok(false);
+        }
+        self.eat_any(&[&["at", "any", "time"], &["at", "all", "times"], &["ever"]]);
+        // "must be visited after ..." is a rule, not a step order.
+        self.clause_modal = visited
+            && matches!(
+                self.toks[self.pos - 3].text.as_str(),
+                "must" | "should" | "to"
+            );
+        let mut targets = Vec::new();
+        for np in list.items.clone() {
+            targets.extend(self.entities_of(start, np)?);
+        }
+        if avoided {
+            let visited_now = self.visited();
+            self.pending_avoid
+                .push((self.span_from(start), targets.clone(), visited_now));
+            self.apply_avoid(start, &targets, Scope::Global)?;
+            self.frame = Some(Frame::Avoid);
+            return Ok(true);
+        }
+        if list.or {
+            return self.refuse(start, "cannot map this");
+        }
+        self.frame = Some(Frame::Visit);
+        let items = targets.into_iter().map(visit).collect();
+        let ctx = Ctx {
+            link,
+            position,
+            correction,
+            start,
+        };
+        self.add_group(ctx, vec![unordered_or_single(items)])?;
+        self.note(start, "visit");
+        Ok(true)
+    }
+
+    /// "go to the garage after going to the kitchen", "... after the kitchen is visited":
+    /// the named place comes first.
+    fn after_phrase_final(&mut self) -> Result<()> {
+        let start = self.pos;
+        let verb = self.eat_any(&[
+            &["after", "going", "to"],
+            &["after", "visiting"],
+            &["after", "reaching"],
+            &["after", "you", "visit"],
+            &["after", "you", "go", "to"],
+            &["after", "you", "have", "visited"],
+            &["after", "you", "have", "been", "to"],
+            &["once", "you", "have", "been", "to"],
+            &["once", "you", "have", "visited"],
+        ]);
+        let passive = !verb && self.at(&["after", "the"]);
+        if !verb && !passive {
+            return Ok(());
+        }
+        if self.clause_modal {
+            return self.refuse(
+                start,
+                "a rule (you have to do Y after X) is a reaction, not one task",
+            );
+        }
+        if passive {
+            self.pos += 1;
+        }
+        let np = self.np(TOP)?;
+        if passive
+            && !self.eat_any(&[
+                &["is", "visited"],
+                &["has", "been", "visited"],
+                &["is", "reached"],
+                &["has", "been", "reached"],
+            ])
+        {
+            return self.refuse(start, "cannot map this `after` phrase");
+        }
+        if self.list_follows() {
+            return self.refuse(start, "`after` several places: say their order");
+        }
+        let first = self.single_entity(start, np)?;
+        let new = self
+            .cursor
+            .saturating_sub(1)
+            .min(self.groups.len().saturating_sub(1));
+        let holds = |g: &Group| {
+            let mut v = Vec::new();
+            collect_visits(&g.items, &mut v);
+            v.contains(&first)
+        };
+        if self.groups[..new].iter().any(holds) {
+            return Ok(());
+        }
+        if self.groups[new..].iter().any(holds) {
+            return self.refuse(start, "the order of the steps contradicts this `after`");
+        }
+        self.groups.insert(
+            new,
+            Group {
+                items: vec![visit(first)],
+            },
+        );
+        self.cursor = new + 2;
+        self.note(start, "visited before");
         Ok(())
     }
 
@@ -875,6 +1068,15 @@ impl<'a> Parser<'a> {
         if self.only_after_clause(start)? {
             return Ok(());
         }
+        self.clause_modal = self.at_any_from(
+            0,
+            &[
+                &["you", "have", "to"],
+                &["you", "must"],
+                &["you", "need", "to"],
+                &["you", "should"],
+            ],
+        );
         // "you can visit X", "you may go to Y": a permission, not a task (but "you can
         // visit X at most once" is a limit).
         let limit = (self.pos..self.end).any(|i| {
@@ -988,6 +1190,9 @@ impl<'a> Parser<'a> {
                 );
             }
             return self.avoid_clause(start, Some(scope));
+        }
+        if self.passive_clause(link, position, correction, start)? {
+            return Ok(());
         }
         if self.is_avoid_start() {
             return self.avoid_clause(start, None);
