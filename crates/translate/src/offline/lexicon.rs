@@ -447,6 +447,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn adverbs_end_noun_phrases_and_ly_nouns_do_not() {
+        for w in [
+            "repeatedly",
+            "sequentially",
+            "forever",
+            "later",
+            "first",
+            "except",
+        ] {
+            assert!(ends_noun_phrase(w), "{w}");
+        }
+        for w in [
+            "family", "jelly", "assembly", "supply", "sofa", "kitchen", "only",
+        ] {
+            assert!(!ends_noun_phrase(w), "{w}");
+        }
+    }
+
+    #[test]
     fn singulars() {
         assert_eq!(singular("sodas"), "soda");
         assert_eq!(singular("cokes"), "coke");
