@@ -330,6 +330,20 @@ impl Bdd {
         r
     }
 
+    /// Whether `a & b` is satisfiable, without building it.
+    pub(crate) fn intersects(&self, a: Ref, b: Ref) -> bool {
+        if a == FALSE || b == FALSE {
+            return false;
+        }
+        if a == TRUE || b == TRUE || a == b {
+            return true;
+        }
+        let var = self.level(a).min(self.level(b));
+        let (a0, a1) = self.cofactors(a, var);
+        let (b0, b1) = self.cofactors(b, var);
+        self.intersects(a0, b0) || self.intersects(a1, b1)
+    }
+
     /// Whether `a` implies `b`.
     pub(crate) fn implies(&mut self, a: Ref, b: Ref) -> bool {
         self.diff(a, b) == FALSE

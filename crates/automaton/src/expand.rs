@@ -463,14 +463,18 @@ impl Expander {
         };
         // The pairwise dominance test is quadratic: skipped on very wide states
         // (`Fp1 & … & Fp12` has 4096 transitions per state, none dominated).
-        if items.len() > 48 {
+        if items.len() > 256 {
             return items;
         }
         let mut out = Vec::with_capacity(items.len());
         for (i, c) in items.iter().enumerate() {
             let mut dom = FALSE;
             for (j, d) in items.iter().enumerate() {
-                if j != i && dominates(d, c) && (!dominates(c, d) || j < i) {
+                if j != i
+                    && dominates(d, c)
+                    && (!dominates(c, d) || j < i)
+                    && self.bdd.intersects(c.2, d.2)
+                {
                     dom = self.bdd.or(dom, d.2);
                 }
             }

@@ -122,7 +122,7 @@ impl<A: Clone + Ord + Display> Tgba<A> {
             let trusted = exp.store.is_obligation(root);
             // Without a syntactic guarantee the WDBA is only worth trying (it must then
             // pass two product checks) on small automata.
-            if aut.len() > 1 && aut.len() <= if trusted { 256 } else { 64 } {
+            if aut.len() > 1 && aut.len() <= if trusted { 1536 } else { 64 } {
                 let limit = 4 * aut.len() + 16;
                 if let Some(dba) = reduce::wdba(&mut exp.bdd, &aut, limit) {
                     let mut w = dba.to_aut(false);
