@@ -195,6 +195,10 @@ fn bad_input_exits_2_naming_the_problem() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("/nonexistent/scene.json"));
 
+    let out = limp(&["plan", "--map", map, "--instruction", "  "]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--instruction is empty"));
+
     let out = limp(&["plan", "--map", map, "--ltl", "F near[unicorn]"]);
     assert_ne!(out.status.code(), Some(0));
     assert!(

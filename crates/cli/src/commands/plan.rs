@@ -157,6 +157,9 @@ fn formula(args: &Args) -> anyhow::Result<Option<Formula<Atom>>> {
     let Some(instruction) = args.instruction.as_deref() else {
         anyhow::bail!("give --instruction TEXT or --ltl FORMULA");
     };
+    if instruction.trim().is_empty() {
+        anyhow::bail!("--instruction is empty: give an instruction in English, or --ltl FORMULA");
+    }
     if let Some((_, f)) = llm_args::plan_baseline(&args.llm, args.planner, instruction)? {
         return Ok(Some(f));
     }
