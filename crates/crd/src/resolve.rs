@@ -435,10 +435,10 @@ impl<'r> Session<'_, '_, 'r> {
                         continue;
                     }
                     let m = comparators::evaluate(comparator, config, subject, &[&g.placed[y]]);
-                    if let Some(m) = m {
-                        if consider(&[y], m) {
-                            return Ok((vec![y], m));
-                        }
+                    if let Some(m) = m
+                        && consider(&[y], m)
+                    {
+                        return Ok((vec![y], m));
                     }
                 }
             }
@@ -452,10 +452,10 @@ impl<'r> Session<'_, '_, 'r> {
                             continue;
                         }
                         let args = [&g.placed[y], &g.placed[z]];
-                        if let Some(m) = comparators::evaluate(comparator, config, subject, &args) {
-                            if consider(&[y, z], m) {
-                                return Ok((vec![y, z], m));
-                            }
+                        if let Some(m) = comparators::evaluate(comparator, config, subject, &args)
+                            && consider(&[y, z], m)
+                        {
+                            return Ok((vec![y, z], m));
                         }
                     }
                 }

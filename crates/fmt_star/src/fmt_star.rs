@@ -270,7 +270,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 points.push(p);
                 stats.samples += 1;
             }
-            if timed && attempts % 1024 == 0 && termination.should_stop(0) {
+            if timed && attempts.is_multiple_of(1024) && termination.should_stop(0) {
                 stats.sample_attempts = attempts;
                 return plan(PlanOutcome::Timeout, stats);
             }
@@ -387,7 +387,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                     stats,
                 );
             }
-            if (!timed || iterations % 32 == 0) && termination.should_stop(iterations) {
+            if (!timed || iterations.is_multiple_of(32)) && termination.should_stop(iterations) {
                 return plan(PlanOutcome::Timeout, stats);
             }
             iterations += 1;

@@ -592,14 +592,14 @@ impl Search<'_, '_> {
         // A pseudo-atom marking the skill target's disc.
         let marker = self.task.atoms().len();
         let target = mv.target();
-        if let Some(t) = target {
-            if let Some(center) = self.world.position(t, &run.carry) {
-                discs.push(NearDisc {
-                    atom: marker,
-                    center,
-                    radius: theta,
-                });
-            }
+        if let Some(t) = target
+            && let Some(center) = self.world.position(t, &run.carry)
+        {
+            discs.push(NearDisc {
+                atom: marker,
+                center,
+                radius: theta,
+            });
         }
         let letters = LetterGrid::new(grid, &discs, &always);
         // The skill event as the cell letters can tell it (the target's atoms only); the
@@ -713,12 +713,12 @@ impl Search<'_, '_> {
                 if let Some(path) = result.outcome.path() {
                     let mut path = shortcut(path, planner.checker());
                     // End on the goal cell's centre, where the TPSM's letter is exact.
-                    if let Some(last) = path.last().copied() {
-                        if let Some(cell) = grid.cell_of(Point2::new(last[0], last[1])) {
-                            let c = grid.cell_center(cell);
-                            if (c.x - last[0]).abs() > 1e-12 || (c.y - last[1]).abs() > 1e-12 {
-                                path.push([c.x, c.y]);
-                            }
+                    if let Some(last) = path.last().copied()
+                        && let Some(cell) = grid.cell_of(Point2::new(last[0], last[1]))
+                    {
+                        let c = grid.cell_center(cell);
+                        if (c.x - last[0]).abs() > 1e-12 || (c.y - last[1]).abs() > 1e-12 {
+                            path.push([c.x, c.y]);
                         }
                     }
                     let points: Vec<Point2<f64>> =

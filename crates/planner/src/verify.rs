@@ -176,17 +176,17 @@ pub fn verify(
                     }
                     pose = next;
                 }
-                if let (StepSkill::Near, Some(t)) = (step.skill, target) {
-                    if !world.is_near(pose, t, &run.carry) {
-                        return Err(Violation::Precondition {
-                            step: number,
-                            what: format!(
-                                "the path ends farther than θ = {:.2} m from `{}`",
-                                world.theta(),
-                                world.id(t)
-                            ),
-                        });
-                    }
+                if let (StepSkill::Near, Some(t)) = (step.skill, target)
+                    && !world.is_near(pose, t, &run.carry)
+                {
+                    return Err(Violation::Precondition {
+                        step: number,
+                        what: format!(
+                            "the path ends farther than θ = {:.2} m from `{}`",
+                            world.theta(),
+                            world.id(t)
+                        ),
+                    });
                 }
             }
             StepSkill::Pick => {
@@ -255,15 +255,15 @@ fn check_target(
     let Some(crd) = crd else {
         return Ok(());
     };
-    if let Some(g) = world.referents().iter().find(|g| &g.crd == crd) {
-        if !g.resolution.indices.contains(&t) {
-            return Err(Violation::WrongInstance {
-                step: number,
-                id: world.id(t).to_string(),
-                crd: crd.clone(),
-                resolved: g.resolution.ids.join(", "),
-            });
-        }
+    if let Some(g) = world.referents().iter().find(|g| &g.crd == crd)
+        && !g.resolution.indices.contains(&t)
+    {
+        return Err(Violation::WrongInstance {
+            step: number,
+            id: world.id(t).to_string(),
+            crd: crd.clone(),
+            resolved: g.resolution.ids.join(", "),
+        });
     }
     Ok(())
 }

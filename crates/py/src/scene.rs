@@ -177,10 +177,10 @@ impl PyScene {
             _ => return Err(PyTypeError::new_err("objects must be a list of dicts")),
         };
         spec_value["objects"] = serde_json::Value::Array(objs);
-        if description.is_none() {
-            if let serde_json::Value::Object(m) = &mut spec_value {
-                m.remove("description");
-            }
+        if description.is_none()
+            && let serde_json::Value::Object(m) = &mut spec_value
+        {
+            m.remove("description");
         }
         let mut spec = SceneSpec::from_json(&spec_value.to_string())
             .map_err(|e| errors::scene_error(py, &e))?;

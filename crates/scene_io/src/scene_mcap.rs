@@ -1129,7 +1129,7 @@ fn insert_cloud(
         Ok((off, t))
     };
     let fields = [field("x")?, field("y")?, field("z")?];
-    if stride == 0 || cloud.data.len() % stride != 0 {
+    if stride == 0 || !cloud.data.len().is_multiple_of(stride) {
         return Err(at(format!(
             "data length {} is not a multiple of point_stride {stride}",
             cloud.data.len()

@@ -58,10 +58,11 @@ pub fn build(prog: &Program, input: &str) -> Result<Built> {
                         avoid,
                     }),
                 ] = items.as_slice()
+                    && except.is_empty()
+                    && avoid.is_empty()
+                    && counted.contains(target)
                 {
-                    if except.is_empty() && avoid.is_empty() && counted.contains(target) {
-                        continue;
-                    }
+                    continue;
                 }
                 b.english_items(&items, &mut subgoals)?;
                 if let Some(f) = b.items(&items, None)? {

@@ -255,16 +255,17 @@ impl<'a> Parser<'a> {
             self.sentence()?;
             self.pos = end + 1;
         }
-        if let Some((object, span)) = self.soft_me.take() {
-            if self.held == Some(object) && self.prog.speaker.is_some() {
-                self.append_steps(vec![
-                    visit_dest(Dest::Speaker(span.clone())),
-                    step(StepKind::Release {
-                        object,
-                        dest: Dest::Speaker(span),
-                    }),
-                ]);
-            }
+        if let Some((object, span)) = self.soft_me.take()
+            && self.held == Some(object)
+            && self.prog.speaker.is_some()
+        {
+            self.append_steps(vec![
+                visit_dest(Dest::Speaker(span.clone())),
+                step(StepKind::Release {
+                    object,
+                    dest: Dest::Speaker(span),
+                }),
+            ]);
         }
         if let Some((start, _)) = self.pending_clause_avoid.take() {
             return self.refuse(start, "nothing to scope this avoidance to");
@@ -284,17 +285,17 @@ impl<'a> Parser<'a> {
                     });
                 }
                 let first = |e: &EntityId| visited.iter().position(|v| v == e);
-                if let (Some(a), Some(u)) = (first(avoid), first(until)) {
-                    if a < u {
-                        let span = self.prog.entities[*avoid].span.clone();
-                        return Err(TranslateError::NotUnderstood {
-                            text: self.input.get(span.clone()).unwrap_or_default().to_owned(),
-                            span,
-                            reason: "the order of the steps contradicts `only after`/`until`; \
+                if let (Some(a), Some(u)) = (first(avoid), first(until))
+                    && a < u
+                {
+                    let span = self.prog.entities[*avoid].span.clone();
+                    return Err(TranslateError::NotUnderstood {
+                        text: self.input.get(span.clone()).unwrap_or_default().to_owned(),
+                        span,
+                        reason: "the order of the steps contradicts `only after`/`until`; \
                                      say the order once"
-                                .into(),
-                        });
-                    }
+                            .into(),
+                    });
                 }
             }
         }
@@ -1166,18 +1167,20 @@ impl<'a> Parser<'a> {
                 ],
             );
             self.preamble();
-            if let (true, Scope::After(first)) = (after_word, &scope) {
-                if !self.is_avoid_start() && !self.done() && !rule {
-                    let first = *first;
-                    let ctx = Ctx {
-                        link,
-                        position,
-                        correction,
-                        start,
-                    };
-                    self.add_group(ctx, vec![visit(first)])?;
-                    return self.clause(LinkKind::Then, Position::Next, false);
-                }
+            if let (true, Scope::After(first)) = (after_word, &scope)
+                && !self.is_avoid_start()
+                && !self.done()
+                && !rule
+            {
+                let first = *first;
+                let ctx = Ctx {
+                    link,
+                    position,
+                    correction,
+                    start,
+                };
+                self.add_group(ctx, vec![visit(first)])?;
+                return self.clause(LinkKind::Then, Position::Next, false);
             }
             if matches!(scope, Scope::After(_)) && !self.is_avoid_start() && !self.done() {
                 return self.refuse(
@@ -1891,14 +1894,14 @@ impl<'a> Parser<'a> {
             return Ok(Some(Scope::After(e)));
         }
         if self.eat_any(&[&["during", "the"], &["on", "the"]]) {
-            if let Some(n) = ordinal(self.word(0)) {
-                if matches!(
+            if let Some(n) = ordinal(self.word(0))
+                && matches!(
                     self.word(1),
                     "time" | "round" | "repetition" | "loop" | "pass"
-                ) {
-                    self.pos += 2;
-                    return self.iteration_scope(start, n).map(Some);
-                }
+                )
+            {
+                self.pos += 2;
+                return self.iteration_scope(start, n).map(Some);
             }
             self.pos = start;
         }
@@ -1990,11 +1993,11 @@ impl<'a> Parser<'a> {
             return Ok(Some(Scope::After(e)));
         }
         if self.eat_any(&[&["during", "the"]]) {
-            if let Some(n) = ordinal(self.word(0)) {
-                if matches!(self.word(1), "time" | "round" | "repetition") {
-                    self.pos += 2;
-                    return self.iteration_scope(start, n).map(Some);
-                }
+            if let Some(n) = ordinal(self.word(0))
+                && matches!(self.word(1), "time" | "round" | "repetition")
+            {
+                self.pos += 2;
+                return self.iteration_scope(start, n).map(Some);
             }
             self.pos = start;
         }
@@ -2842,11 +2845,11 @@ impl<'a> Parser<'a> {
             picked = Some(e);
         }
         self.held = picked;
-        if let Some(e) = picked {
-            if to_me || verb == PickVerb::Get {
-                let span = self.span_from(start);
-                self.soft_me = Some((e, span));
-            }
+        if let Some(e) = picked
+            && (to_me || verb == PickVerb::Get)
+        {
+            let span = self.span_from(start);
+            self.soft_me = Some((e, span));
         }
         self.note(start, "pick up");
         self.add_group(ctx, items)
@@ -2942,10 +2945,11 @@ impl<'a> Parser<'a> {
         if dest.is_none() && list.items.len() == 1 {
             dest = self.reinterpret_destination(&list.items[0]);
         }
-        if dest.is_none() && list.items.len() > 1 {
-            if let Some(last) = list.items.last() {
-                dest = self.reinterpret_destination(last);
-            }
+        if dest.is_none()
+            && list.items.len() > 1
+            && let Some(last) = list.items.last()
+        {
+            dest = self.reinterpret_destination(last);
         }
         let dest = match dest {
             Some(d) => d,
@@ -3094,19 +3098,19 @@ impl<'a> Parser<'a> {
             }
             LinkKind::Then | LinkKind::ThenStrict => {}
         }
-        if ctx.link == LinkKind::ThenStrict {
-            if let (Some(prev), Some(next)) = (
+        if ctx.link == LinkKind::ThenStrict
+            && let (Some(prev), Some(next)) = (
                 self.last_visit_target(),
                 first_targets(&items).first().copied(),
-            ) {
-                self.pending_strict = None;
-                self.prog
-                    .conjuncts
-                    .push(Conjunct::Constraint(Constraint::NotUntil {
-                        avoid: next,
-                        until: prev,
-                    }));
-            }
+            )
+        {
+            self.pending_strict = None;
+            self.prog
+                .conjuncts
+                .push(Conjunct::Constraint(Constraint::NotUntil {
+                    avoid: next,
+                    until: prev,
+                }));
         }
         let _ = ctx.correction;
         let index = match ctx.position {
@@ -3122,10 +3126,10 @@ impl<'a> Parser<'a> {
         }
         self.groups.insert(index, Group { items });
         self.cursor = index + 1;
-        if let Some((base, n)) = self.repeat_base {
-            if index <= base {
-                self.repeat_base = Some((base + 1, n));
-            }
+        if let Some((base, n)) = self.repeat_base
+            && index <= base
+        {
+            self.repeat_base = Some((base + 1, n));
         }
         Ok(())
     }
@@ -3809,68 +3813,68 @@ impl<'a> Parser<'a> {
             "spots",
         ];
         // Ordinals.
-        if self.word(0) == "the" {
-            if let Some(n) = ordinal(self.word(1)) {
-                let mut k = 2;
-                let has_noun = nouns.contains(&self.word(2));
-                if has_noun {
-                    k = 3;
-                }
-                let after = self.word(k).to_owned();
-                let next_is_noun = !after.is_empty() && !is_function_word(&after) && after != ",";
-                if has_noun || !next_is_noun {
-                    self.pos += k;
-                    let visited = self.eat_any(&[
-                        &["you", "visited"],
-                        &["you", "went", "to"],
-                        &["you", "have", "visited"],
-                    ]);
-                    let mentioned = self.eat_any(&[
-                        &["i", "mentioned"],
-                        &["i", "said"],
-                        &["i", "listed"],
-                        &["i", "named"],
-                        &["on", "the", "list"],
-                    ]);
-                    let list = if visited || (self.mentions.is_empty() && !mentioned) {
-                        self.visited()
-                    } else {
-                        self.mentions.clone()
-                    };
-                    let index = if n == usize::MAX {
-                        list.len().checked_sub(1)
-                    } else {
-                        Some(n - 1)
-                    };
-                    let Some(&e) = index.and_then(|i| list.get(i)) else {
-                        return self.refuse(start, "this back-reference points to nothing");
-                    };
-                    let span = self.span_from(start);
-                    // Modifiers may still follow ("the second item from between ...").
-                    let mut links = Vec::new();
-                    loop {
-                        let prev = links.last().map(|l: &Link| l.args[l.args.len() - 1]);
-                        match self.spatial_link(prev)? {
-                            Some(link) => links.push(link),
-                            None => break,
-                        }
+        if self.word(0) == "the"
+            && let Some(n) = ordinal(self.word(1))
+        {
+            let mut k = 2;
+            let has_noun = nouns.contains(&self.word(2));
+            if has_noun {
+                k = 3;
+            }
+            let after = self.word(k).to_owned();
+            let next_is_noun = !after.is_empty() && !is_function_word(&after) && after != ",";
+            if has_noun || !next_is_noun {
+                self.pos += k;
+                let visited = self.eat_any(&[
+                    &["you", "visited"],
+                    &["you", "went", "to"],
+                    &["you", "have", "visited"],
+                ]);
+                let mentioned = self.eat_any(&[
+                    &["i", "mentioned"],
+                    &["i", "said"],
+                    &["i", "listed"],
+                    &["i", "named"],
+                    &["on", "the", "list"],
+                ]);
+                let list = if visited || (self.mentions.is_empty() && !mentioned) {
+                    self.visited()
+                } else {
+                    self.mentions.clone()
+                };
+                let index = if n == usize::MAX {
+                    list.len().checked_sub(1)
+                } else {
+                    Some(n - 1)
+                };
+                let Some(&e) = index.and_then(|i| list.get(i)) else {
+                    return self.refuse(start, "this back-reference points to nothing");
+                };
+                let span = self.span_from(start);
+                // Modifiers may still follow ("the second item from between ...").
+                let mut links = Vec::new();
+                loop {
+                    let prev = links.last().map(|l: &Link| l.args[l.args.len() - 1]);
+                    match self.spatial_link(prev)? {
+                        Some(link) => links.push(link),
+                        None => break,
                     }
-                    self.prog.entities[e].links.extend(links);
-                    if !arg {
-                        self.last_top = Some(e);
-                    }
-                    self.prog.notes.push(Note {
-                        span: span.clone(),
-                        meaning: NoteMeaning::Entity(e),
-                    });
-                    return Ok(Some(Np {
-                        kind: NpKind::Entity(e),
-                        span,
-                        count: None,
-                        except: vec![],
-                        own_links: 0,
-                    }));
                 }
+                self.prog.entities[e].links.extend(links);
+                if !arg {
+                    self.last_top = Some(e);
+                }
+                self.prog.notes.push(Note {
+                    span: span.clone(),
+                    meaning: NoteMeaning::Entity(e),
+                });
+                return Ok(Some(Np {
+                    kind: NpKind::Entity(e),
+                    span,
+                    count: None,
+                    except: vec![],
+                    own_links: 0,
+                }));
             }
         }
         // Remaining mentions.
