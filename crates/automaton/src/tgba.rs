@@ -799,59 +799,14 @@ pub(crate) fn cheapest_letter(guard: &Guard) -> Letter {
         })
 }
 
-/// Tarjan's SCC algorithm (iterative); returns the component of each vertex.
+/// Tarjan's SCC algorithm on a graph whose edges carry acceptance sets; returns the
+/// component of each vertex, numbered as [`crate::reduce::tarjan`] numbers them.
 pub(crate) fn tarjan(graph: &[Vec<(usize, Vec<usize>)>]) -> Vec<usize> {
-    let n = graph.len();
-    let mut index = vec![usize::MAX; n];
-    let mut low = vec![0; n];
-    let mut on_stack = vec![false; n];
-    let mut stack = Vec::new();
-    let mut comp = vec![usize::MAX; n];
-    let mut next_index = 0;
-    let mut next_comp = 0;
-    for root in 0..n {
-        if index[root] != usize::MAX {
-            continue;
-        }
-        let mut call: Vec<(usize, usize)> = vec![(root, 0)];
-        index[root] = next_index;
-        low[root] = next_index;
-        next_index += 1;
-        stack.push(root);
-        on_stack[root] = true;
-        while let Some(&mut (v, ref mut k)) = call.last_mut() {
-            if *k < graph[v].len() {
-                let w = graph[v][*k].0;
-                *k += 1;
-                if index[w] == usize::MAX {
-                    index[w] = next_index;
-                    low[w] = next_index;
-                    next_index += 1;
-                    stack.push(w);
-                    on_stack[w] = true;
-                    call.push((w, 0));
-                } else if on_stack[w] {
-                    low[v] = low[v].min(index[w]);
-                }
-            } else {
-                call.pop();
-                if let Some(&(parent, _)) = call.last() {
-                    low[parent] = low[parent].min(low[v]);
-                }
-                if low[v] == index[v] {
-                    while let Some(w) = stack.pop() {
-                        on_stack[w] = false;
-                        comp[w] = next_comp;
-                        if w == v {
-                            break;
-                        }
-                    }
-                    next_comp += 1;
-                }
-            }
-        }
-    }
-    comp
+    let adjacency: Vec<Vec<usize>> = graph
+        .iter()
+        .map(|edges| edges.iter().map(|(to, _)| *to).collect())
+        .collect();
+    crate::reduce::tarjan(&adjacency)
 }
 
 /// Whether each component has an internal edge and internal edges covering all `k` sets.
