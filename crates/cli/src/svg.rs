@@ -18,7 +18,9 @@ const MARGIN: f64 = 20.0;
 /// Height of one caption line, pixels.
 const LINE: f64 = 16.0;
 /// Approximate advance of one character of the 10 px label font, pixels.
-const LABEL_CHAR: f64 = 6.4;
+const LABEL_CHAR: f64 = 6.6;
+/// How far labels keep from the map's sides (where walls usually are), pixels.
+const EDGE: f64 = 14.0;
 /// Approximate advance of one character of the 12 px caption font, pixels.
 const CAPTION_CHAR: f64 = 6.9;
 
@@ -187,7 +189,7 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
         let important = targets.contains(&obj.id.as_str());
         #[allow(clippy::cast_precision_loss, reason = "short labels")]
         let half = obj.label.chars().count() as f64 * LABEL_CHAR / 2.0;
-        let cx = x(obj.center.x).clamp(MARGIN + half + 2.0, MARGIN + map_w - half - 2.0);
+        let cx = x(obj.center.x).clamp(MARGIN + half + EDGE, MARGIN + map_w - half - EDGE);
         let base = y(obj.center.y) - 4.0;
         let candidates = [base, base + 14.0, base - 12.0];
         let Some(ty) = candidates.into_iter().find(|&ty| {
@@ -508,7 +510,7 @@ mod tests {
             .collect();
         for (i, a) in boxes.iter().enumerate() {
             assert!(
-                a[0] >= MARGIN && a[2] <= MARGIN + w,
+                a[0] >= MARGIN + EDGE - 1e-9 && a[2] <= MARGIN + w - EDGE + 1e-9,
                 "{:?} leaves the map",
                 labels[i].2
             );
