@@ -6,6 +6,8 @@ CARGO ?= cargo
 VENV ?= .venv
 PYTHON ?= python3
 export CARGO_TERM_COLOR ?= never
+# Where cargo puts its builds: $CARGO_TARGET_DIR when set, else target/.
+TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: build demo test lint rust-test py-build py-test
 
@@ -13,7 +15,7 @@ build:
 	$(CARGO) build --release --bin limp
 
 demo: build
-	./target/release/limp plan --map fixtures/scenes/lab_lounge.json \
+	$(TARGET_DIR)/release/limp plan --map fixtures/scenes/lab_lounge.json \
 	  --instruction "Bring the green plush toy to the whiteboard in front of it, but stay away from the red sofa" \
 	  --output plan.json --svg plan.svg
 
