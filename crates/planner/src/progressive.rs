@@ -336,11 +336,13 @@ enum NavFailure {
 
 /// A failed attempt: what failed and why, in words.
 type Failed = (NavFailure, String);
-/// A successful attempt: its steps, the TPSM of its navigation step (the first step,
+/// The TPSM a navigation was planned on and its goal region.
+type NavMap = (Tpsm, Vec<[usize; 2]>);
+/// A successful attempt: its steps, the map of its navigation step (the first step,
 /// when there is one), the run after them and the end pose.
-type Attempted = (Vec<Step>, Option<StepMap>, Run, Point2<f64>);
-/// A walked path, the run along it and the TPSM it was planned on.
-type Walked = (Vec<Point2<f64>>, Run, StepMap);
+type Attempted = (Vec<Step>, Option<NavMap>, Run, Point2<f64>);
+/// A walked path, the run along it and the map it was planned on.
+type Walked = (Vec<Point2<f64>>, Run, NavMap);
 
 struct Search<'a, 'm> {
     task: &'a TaskAutomaton<Atom>,
@@ -389,8 +391,14 @@ impl Search<'_, '_> {
                         Ok((step_list, map, next_run, end)) => {
                             let mark = steps.len();
                             let map_mark = self.maps.len();
-                            if let Some(map) = map {
-                                self.maps.push(StepMap { step: mark, ..map });
+                            if let Some((tpsm, goal_cells)) = map {
+                                self.maps.push(StepMap {
+                                    step: mark,
+                                    from,
+                                    to,
+                                    tpsm,
+                                    goal_cells,
+                                });
                             }
                             steps.extend(step_list);
                             if let Some(done) = self.search(&next_run, end, steps, depth + 1) {
@@ -724,14 +732,7 @@ impl Search<'_, '_> {
                     let points: Vec<Point2<f64>> =
                         path.iter().map(|p| Point2::new(p[0], p[1])).collect();
                     if let Some((walked, next)) = self.walk(run, &points, from, to, target, mv) {
-                        let map = StepMap {
-                            step: 0,
-                            from,
-                            to,
-                            tpsm,
-                            goal_cells,
-                        };
-                        return Ok((walked, next, map));
+                        return Ok((walked, next, (tpsm, goal_cells)));
                     }
                     break; // exact re-reading disagreed with the cell letters: dilate
                 }

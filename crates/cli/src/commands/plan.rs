@@ -115,7 +115,10 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             return Ok(Status::NoAnswer);
         }
     };
-    let json = plan.to_json().context("cannot serialise the plan")?;
+    let json = match (&args.output, &args.mcap_out) {
+        (None, None) => String::new(),
+        _ => plan.to_json().context("cannot serialise the plan")?,
+    };
     if let Some(path) = &args.output {
         write_atomic(path, format!("{json}\n").as_bytes())?;
     }
