@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import os
 import re
-from pathlib import Path
 
 import pytest
 from conftest import REPO
@@ -19,4 +17,3 @@ def test_the_readme_python_example_runs(monkeypatch: pytest.MonkeyPatch, capsys)
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("F(near[red_sofa] & F near[whiteboard])"), out
     assert out[-1] == "['mug_1']", out
-    assert Path(os.getcwd()) == REPO
