@@ -126,7 +126,12 @@ impl<A: Clone + Ord + Display> Tgba<A> {
             .collect();
         let k_total = exp.promise_count();
         let (acceptance, states) = if reduce && k_total < 64 {
-            let whole = piece(&mut exp, root, k, neg, true, &names, &name);
+            let sets = Sets {
+                k,
+                names: &names,
+                atom: &name,
+            };
+            let whole = piece(&mut exp, root, neg, true, &sets);
             let states = (0..whole.aut.len())
                 .map(|q| TgbaState {
                     label: whole.labels[q].clone(),
@@ -243,6 +248,14 @@ fn unsatisfiable(store: &Store, f: Fid, n_atoms: u32, cap: usize) -> bool {
     aut.edges[0].is_empty()
 }
 
+/// What the pieces of one formula's automaton share: the acceptance sets are its first
+/// `k` eventualities, named `names`; `atom` names the atoms in state labels.
+struct Sets<'a> {
+    k: usize,
+    names: &'a [String],
+    atom: &'a dyn Fn(u32) -> String,
+}
+
 /// A reduced automaton with a label per state and a name per acceptance set.
 struct Piece {
     /// `origin` of each state is just itself.
@@ -251,35 +264,27 @@ struct Piece {
     names: Vec<String>,
 }
 
-/// The post-processed tableau of `f` (module docs, steps 2–4), marks over the first
-/// `k` eventualities (named `names`). `neg`, the negation of `f`, lets a WDBA of a
+/// The post-processed tableau of `f` (module docs, steps 2–4), marks over the
+/// acceptance sets of `sets`. `neg`, the negation of `f`, lets a WDBA of a
 /// formula that is not a syntactic obligation be checked by products; without it only
 /// syntactic obligations get one.
-fn reduced_tableau(
-    exp: &mut Expander,
-    f: Fid,
-    k: usize,
-    neg: Option<Fid>,
-    names: &[String],
-    name: &dyn Fn(u32) -> String,
-) -> Piece {
-    capped_reduced_tableau(exp, f, k, neg, usize::MAX, names, name).expect("invariant: no cap")
+fn reduced_tableau(exp: &mut Expander, f: Fid, neg: Option<Fid>, sets: &Sets) -> Piece {
+    capped_reduced_tableau(exp, f, neg, usize::MAX, sets).expect("invariant: no cap")
 }
 
 /// [`reduced_tableau`], or `None` when the tableau has more than `cap` states.
 fn capped_reduced_tableau(
     exp: &mut Expander,
     f: Fid,
-    k: usize,
     neg: Option<Fid>,
     cap: usize,
-    names: &[String],
-    name: &dyn Fn(u32) -> String,
+    sets: &Sets,
 ) -> Option<Piece> {
+    let k = sets.k;
     let (residuals, raw_edges) = capped_tableau(exp, f, k, cap)?;
     let (reps, raw_edges) = bisimulation_quotient(&mut exp.bdd, &raw_edges);
     let residuals: Vec<Ref> = reps.iter().map(|&q| residuals[q]).collect();
-    let mut acceptance = names.to_vec();
+    let mut acceptance = sets.names.to_vec();
     let mut aut = to_aut(&raw_edges, k);
     aut.prune();
     let all_marks = if k == 0 { 0 } else { u64::MAX >> (64 - k) };
@@ -319,7 +324,7 @@ fn capped_reduced_tableau(
                         .entry(o)
                         .or_insert_with(|| {
                             let rf = exp.state_formula(residuals[o]);
-                            exp.store.to_text(rf, name)
+                            exp.store.to_text(rf, sets.atom)
                         })
                         .clone()
                 })
@@ -440,22 +445,16 @@ fn smaller_wdba(
 /// The reduced automaton of `f`: by [`suspended_conjunction`] or
 /// [`suspended_disjunction`] where they apply, otherwise [`reduced_tableau`].
 /// `unions` allows [`suspended_disjunction`].
-fn piece(
-    exp: &mut Expander,
-    f: Fid,
-    k: usize,
-    neg: Option<Fid>,
-    unions: bool,
-    names: &[String],
-    name: &dyn Fn(u32) -> String,
-) -> Piece {
-    let composed = suspended_conjunction(exp, f, k, neg, names, name).or_else(|| {
-        unions
-            .then(|| suspended_disjunction(exp, f, k, neg, names, name))
-            .flatten()
-    });
+fn piece(exp: &mut Expander, f: Fid, neg: Option<Fid>, unions: bool, sets: &Sets) -> Piece {
+    let composed = match exp.store.node(f) {
+        Node::And(conjuncts) => suspended_conjunction(exp, f, &conjuncts.clone(), neg, sets),
+        Node::Or(disjuncts) if unions => {
+            suspended_disjunction(exp, f, &disjuncts.clone(), neg, sets)
+        }
+        _ => None,
+    };
     let Some(composed) = composed else {
-        return reduced_tableau(exp, f, k, neg, names, name);
+        return reduced_tableau(exp, f, neg, sets);
     };
     // The tableau of the whole can still be smaller (its implication pruning sees
     // across the parts: `(F p | q) & G F p` is `G F p`). For small composed automata
@@ -465,21 +464,15 @@ fn piece(
         return composed;
     }
     let cap = 2 * composed.aut.len() + 16;
-    match capped_reduced_tableau(exp, f, k, neg, cap, names, name) {
+    match capped_reduced_tableau(exp, f, neg, cap, sets) {
         Some(whole) if whole.aut.len() <= composed.aut.len() => whole,
         _ => composed,
     }
 }
 
 /// [`reduced_tableau`] without the acceptance sets that every cycle carries.
-fn trimmed_tableau(
-    exp: &mut Expander,
-    f: Fid,
-    k: usize,
-    names: &[String],
-    name: &dyn Fn(u32) -> String,
-) -> Piece {
-    trimmed(reduced_tableau(exp, f, k, None, names, name))
+fn trimmed_tableau(exp: &mut Expander, f: Fid, sets: &Sets) -> Piece {
+    trimmed(reduced_tableau(exp, f, None, sets))
 }
 
 /// `piece` without the acceptance sets that every cycle carries.
@@ -508,6 +501,25 @@ fn pair_labels(
             }
         })
         .collect()
+}
+
+/// The piece of a product of `first` and `second` (`join` is `&` or `|`, for the
+/// labels): pruned and simulation-reduced, with the acceptance sets of both side by
+/// side.
+fn reduced_product(
+    exp: &mut Expander,
+    (mut aut, pairs): (reduce::Aut, reduce::Pairs),
+    first: Piece,
+    second: Piece,
+    join: &str,
+) -> Piece {
+    aut.prune();
+    let mut aut = simulated(exp, &aut);
+    let labels = pair_labels(&aut, &pairs, &first, &second, join);
+    aut.origin = (0..aut.len()).map(|q| vec![q]).collect();
+    let mut names = first.names;
+    names.extend(second.names);
+    Piece { aut, labels, names }
 }
 
 /// Simulation reduction, twice when the second pass still shrinks it.
@@ -549,24 +561,19 @@ fn with_wdba(exp: &mut Expander, whole: Piece, f: Fid, neg: Option<Fid>) -> Piec
 
 /// A disjunction `ψ | s` whose suspendable disjuncts `s` have complete automata,
 /// translated by [`reduce::suspended_union`] (`G F p | F G q`: two states, not four).
-/// `None` when `f` is not such a disjunction or the union does not apply.
+/// `None` when the union does not apply.
 fn suspended_disjunction(
     exp: &mut Expander,
     f: Fid,
-    k: usize,
+    disjuncts: &[Fid],
     neg: Option<Fid>,
-    names: &[String],
-    name: &dyn Fn(u32) -> String,
+    sets: &Sets,
 ) -> Option<Piece> {
-    let Node::Or(disjuncts) = exp.store.node(f) else {
-        return None;
-    };
-    let disjuncts = disjuncts.clone();
     let mut complete = Vec::new();
     let mut others = Vec::new();
-    for &d in disjuncts.iter() {
+    for &d in disjuncts {
         if exp.store.is_suspendable(d) {
-            let p = trimmed_tableau(exp, d, k, names, name);
+            let p = trimmed_tableau(exp, d, sets);
             if p.aut.is_complete(&mut exp.bdd) {
                 complete.push(d);
                 continue;
@@ -578,35 +585,25 @@ fn suspended_disjunction(
         return None;
     }
     let (psi, s) = (exp.store.or(others), exp.store.or(complete));
-    let a = trimmed_tableau(exp, psi, k, names, name);
-    let s = trimmed_tableau(exp, s, k, names, name);
-    let (aut, pairs) = reduce::suspended_union(&mut exp.bdd, &a.aut, &s.aut)?;
-    let mut aut = aut;
-    aut.prune();
-    let mut aut = simulated(exp, &aut);
-    let labels = pair_labels(&aut, &pairs, &a, &s, "|");
-    aut.origin = (0..aut.len()).map(|q| vec![q]).collect();
-    let mut names = a.names;
-    names.extend(s.names);
-    Some(with_wdba(exp, Piece { aut, labels, names }, f, neg))
+    let a = trimmed_tableau(exp, psi, sets);
+    let s = trimmed_tableau(exp, s, sets);
+    let union = reduce::suspended_union(&mut exp.bdd, &a.aut, &s.aut)?;
+    let whole = reduced_product(exp, union, a, s, "|");
+    Some(with_wdba(exp, whole, f, neg))
 }
 
 /// A conjunction with suspendable conjuncts (`G F p`, `F G p | G F q`, …), translated
 /// piece by piece: the other conjuncts together, then each suspendable one, joined by
 /// [`reduce::suspended_product`] (each suspendable automaton only runs once the rest
-/// has reached an accepting SCC) and reduced after each product. `None` when `f` is not
-/// such a conjunction or the acceptance sets would not fit in 64.
+/// has reached an accepting SCC) and reduced after each product. `None` when no
+/// conjunct is suspendable or the acceptance sets would not fit in 64.
 fn suspended_conjunction(
     exp: &mut Expander,
     f: Fid,
-    k: usize,
+    conjuncts: &[Fid],
     neg: Option<Fid>,
-    names: &[String],
-    name: &dyn Fn(u32) -> String,
+    sets: &Sets,
 ) -> Option<Piece> {
-    let Node::And(conjuncts) = exp.store.node(f) else {
-        return None;
-    };
     let (suspendable, rest): (Vec<Fid>, Vec<Fid>) = conjuncts
         .iter()
         .partition(|&&c| exp.store.is_suspendable(c));
@@ -623,7 +620,7 @@ fn suspended_conjunction(
     for unions in [false, true] {
         let pieces: Vec<Piece> = parts
             .iter()
-            .map(|&g| trimmed(piece(exp, g, k, None, unions, names, name)))
+            .map(|&g| trimmed(piece(exp, g, None, unions, sets)))
             .collect();
         if pieces.iter().map(|p| p.aut.k).sum::<usize>() >= 64 {
             return None;
@@ -631,14 +628,8 @@ fn suspended_conjunction(
         let mut pieces = pieces.into_iter();
         let mut whole = pieces.next()?;
         for s in pieces {
-            let (mut aut, pairs) = reduce::suspended_product(&mut exp.bdd, &whole.aut, &s.aut);
-            aut.prune();
-            let mut aut = simulated(exp, &aut);
-            let labels = pair_labels(&aut, &pairs, &whole, &s, "&");
-            aut.origin = (0..aut.len()).map(|q| vec![q]).collect();
-            let mut names = std::mem::take(&mut whole.names);
-            names.extend(s.names);
-            whole = Piece { aut, labels, names };
+            let product = reduce::suspended_product(&mut exp.bdd, &whole.aut, &s.aut);
+            whole = reduced_product(exp, product, whole, s, "&");
         }
         if best.as_ref().is_none_or(|b| whole.aut.len() < b.aut.len()) {
             best = Some(whole);
