@@ -27,7 +27,7 @@ use std::path::PathBuf;
 /// Measured (equivalent, wrong) per dataset: a regression floor and ceiling.
 const LIFTED: (usize, usize) = (523, 41);
 const OSM: (usize, usize) = (428, 81);
-const CLEANUP: (usize, usize) = (284, 10);
+const CLEANUP: (usize, usize) = (287, 10);
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nl2ltl/lang2ltl/data")
@@ -371,7 +371,8 @@ fn lang2ltl_cleanup_world() {
             gold: prefix(ltl).unwrap_or_else(|| panic!("{ltl}")),
         });
     }
-    // A referent is a room when its name holds exactly one colour word and a room word.
+    // A referent is a room when its name holds exactly one colour word and a room word
+    // (Cleanup World draws its rooms as coloured rectangles).
     let align = move |name: &str| {
         let words: Vec<&str> = name.split('_').collect();
         let found: Vec<&str> = colours
@@ -382,7 +383,15 @@ fn lang2ltl_cleanup_world() {
         let roomy = words.iter().any(|w| {
             matches!(
                 *w,
-                "room" | "region" | "area" | "one" | "rooms" | "regions" | "areas"
+                "room"
+                    | "region"
+                    | "area"
+                    | "one"
+                    | "rooms"
+                    | "regions"
+                    | "areas"
+                    | "rectangle"
+                    | "rectangles"
             )
         });
         match found[..] {

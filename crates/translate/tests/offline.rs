@@ -200,6 +200,24 @@ fn general_english_beyond_the_development_set() {
             "Move to the tree, then the lamp, in that exact order.",
             "F(near[tree] & F near[lamp]) & !near[lamp] U near[tree]",
         ),
+        // A trailing participle, with or without `while`, constrains the whole task.
+        (
+            "go to the couch, then to the tv, and finally return to the door, \
+             avoiding the plant at all times",
+            "F(near[couch] & F(near[tv] & F near[door])) & G !near[plant]",
+        ),
+        (
+            "go to the couch, then the tv, keeping clear of the plant and the door",
+            "F(near[couch] & F near[tv]) & G !near[plant] & G !near[door]",
+        ),
+        (
+            "go to the couch and the tv, staying away from the plant the whole time",
+            "F near[couch] & F near[tv] & G !near[plant]",
+        ),
+        (
+            "avoiding the plant, go to the couch",
+            "F near[couch] & G !near[plant]",
+        ),
     ];
     for (text, want) in cases {
         assert_eq!(translate(text).unwrap(), want, "{text}");

@@ -41,7 +41,7 @@ pub fn is_function_word(word: &str) -> bool {
             | "place" | "move" | "drop" | "throw" | "give" | "fill" | "find" | "avoid"
             | "avoiding" | "pass" | "passing" | "navigate" | "head" | "stop" | "check"
             | "return" | "come" | "stand" | "pick" | "grab" | "fetch" | "carry" | "deliver"
-            | "leave" | "make" | "try" | "keep" | "stay" | "watch" | "never"
+            | "leave" | "make" | "try" | "keep" | "keeping" | "stay" | "staying" | "watch" | "never"
             | "not" | "always" | "only" | "just" | "exactly" | "least" | "most" | "again"
             | "too" | "still" | "already" | "yet" | "now" | "here" | "there" | "somewhere"
             | "anywhere" | "everywhere" | "please" | "times" | "time" | "twice" | "thrice"

@@ -1289,19 +1289,30 @@ impl<'a> Parser<'a> {
                 return self.refuse(start, "expected a place after `to`");
             }
         }
-        // "..., while avoiding X" after the steps: avoided throughout.
+        // "..., (while) avoiding X (at all times)" after the steps: avoided throughout.
         if self.eat_any(&[
             &["while", "avoiding"],
             &["while", "staying", "away", "from"],
             &["while", "keeping", "away", "from"],
             &["while", "keeping", "clear", "of"],
             &["while", "staying", "clear", "of"],
+            &["avoiding"],
+            &["staying", "away", "from"],
+            &["keeping", "away", "from"],
+            &["keeping", "clear", "of"],
+            &["staying", "clear", "of"],
         ]) {
             let list = self.np_list(TOP, true)?;
             let mut targets = Vec::new();
             for np in list.items {
                 targets.extend(self.entities_of(start, np)?);
             }
+            self.eat_any(&[
+                &["at", "all", "times"],
+                &["at", "any", "time"],
+                &["the", "whole", "time"],
+                &["throughout"],
+            ]);
             let visited = self.visited();
             self.pending_avoid
                 .push((self.span_from(start), targets.clone(), visited));
