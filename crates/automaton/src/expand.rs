@@ -35,6 +35,9 @@ use std::rc::Rc;
 /// A list of `(guard, successor)` pairs sorted by successor, successors distinct.
 pub(crate) type Split = Rc<Vec<(Ref, Ref)>>;
 
+/// An empty entry of a dense per-node memo.
+const NO_MEMO: Ref = Ref::MAX;
+
 /// The expansion engine for one input formula.
 #[derive(Debug)]
 pub(crate) struct Expander {
@@ -55,7 +58,8 @@ pub(crate) struct Expander {
     expansion: FxHashMap<Fid, Ref>,
     lasso: FxHashMap<Fid, Ref>,
     compose_memo: FxHashMap<Ref, Ref>,
-    lasso_memo: FxHashMap<Ref, Ref>,
+    /// `lasso_guard` of each node (`NO_MEMO` when not computed), by node id.
+    lasso_memo: Vec<Ref>,
     split_memo: FxHashMap<(Ref, u32), Split>,
     reach_memo: FxHashMap<(Ref, Ref, u32), Ref>,
     primes_memo: FxHashMap<Ref, Rc<Vec<Vec<Lit>>>>,
@@ -118,7 +122,7 @@ impl Expander {
             expansion: FxHashMap::default(),
             lasso: FxHashMap::default(),
             compose_memo: FxHashMap::default(),
-            lasso_memo: FxHashMap::default(),
+            lasso_memo: Vec::new(),
             split_memo: FxHashMap::default(),
             reach_memo: FxHashMap::default(),
             implied_by: None,
@@ -277,7 +281,9 @@ impl Expander {
         if s <= TRUE {
             return s;
         }
-        if let Some(&r) = self.lasso_memo.get(&s) {
+        if let Some(&r) = self.lasso_memo.get(s as usize)
+            && r != NO_MEMO
+        {
             return r;
         }
         let var = self.bdd.var(s).expect("invariant: non-terminal");
@@ -287,7 +293,12 @@ impl Expander {
         let llo = self.lasso_guard(lo);
         let lhi = self.lasso_guard(hi);
         let r = self.bdd.ite(lf, lhi, llo);
-        self.lasso_memo.insert(s, r);
+        let i = s as usize;
+        if i >= self.lasso_memo.len() {
+            let len = (i + 1).max(2 * self.lasso_memo.len());
+            self.lasso_memo.resize(len, NO_MEMO);
+        }
+        self.lasso_memo[i] = r;
         r
     }
 

@@ -254,6 +254,11 @@ impl GuardArena {
         GuardRange(start, self.begin())
     }
 
+    /// The encoding of a stored guard.
+    pub(crate) fn words(&self, r: GuardRange) -> &[u32] {
+        &self.data[r.0 as usize..r.1 as usize]
+    }
+
     /// Freezes the buffer; `guard` then turns ranges into guards.
     pub(crate) fn freeze(self) -> FrozenGuards {
         FrozenGuards {
@@ -277,6 +282,16 @@ impl FrozenGuards {
             cubes: OnceLock::new(),
         }
     }
+}
+
+/// The cubes of an encoded guard (see [`Guard`]).
+pub(crate) fn encoded_cubes(mut rest: &[u32]) -> impl Iterator<Item = CubeLits<'_>> + '_ {
+    std::iter::from_fn(move || {
+        let (&len, tail) = rest.split_first()?;
+        let (lits, tail) = tail.split_at(len as usize);
+        rest = tail;
+        Some(CubeLits(lits))
+    })
 }
 
 /// The literals of one encoded cube.
@@ -336,13 +351,7 @@ impl Guard {
 
     /// The cubes without materialising them.
     pub(crate) fn cube_lits(&self) -> impl Iterator<Item = CubeLits<'_>> + '_ {
-        let mut rest = self.encoded();
-        std::iter::from_fn(move || {
-            let (&len, tail) = rest.split_first()?;
-            let (lits, tail) = tail.split_at(len as usize);
-            rest = tail;
-            Some(CubeLits(lits))
-        })
+        encoded_cubes(self.encoded())
     }
 
     /// The cubes of the sum-of-products.

@@ -19,7 +19,7 @@
 //! treated as 0). Paths come out in non-decreasing total cost; ties are broken by
 //! discovery order, which is deterministic.
 
-use crate::guard::Guard;
+use crate::guard::{CubeLits, Guard};
 use crate::task::{StateId, TaskAutomaton};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -146,12 +146,12 @@ impl<A> TaskAutomaton<A> {
 /// The default cost of a transition: `max(1, k)²`, `k` the fewest atoms any cube of
 /// `guard` requires to be true.
 pub fn subgoal_cost(guard: &Guard) -> f64 {
-    let k = guard
-        .cube_lits()
-        .map(|c| c.positives())
-        .min()
-        .unwrap_or(0)
-        .max(1);
+    cost_of_cubes(guard.cube_lits())
+}
+
+/// [`subgoal_cost`] of the guard with these cubes.
+pub(crate) fn cost_of_cubes<'a>(cubes: impl Iterator<Item = CubeLits<'a>>) -> f64 {
+    let k = cubes.map(|c| c.positives()).min().unwrap_or(0).max(1);
     #[allow(clippy::cast_precision_loss, reason = "k is a small literal count")]
     let k = k as f64;
     k * k

@@ -40,14 +40,12 @@
 //! the offending subformula. [`TaskAutomaton::new_unchecked`] builds the automaton of
 //! the lasso reading for any formula.
 
-use crate::bdd::Lit;
 use crate::bdd::{FALSE, Ref, TRUE};
 use crate::error::Error;
 use crate::expand::Expander;
 use crate::formula::{self, Fid, Node, Store};
-use crate::guard::{Gd, Guard, GuardArena, GuardRange, Letter, encode};
+use crate::guard::{Gd, Guard, GuardArena, GuardRange, Letter, encode, encoded_cubes};
 use limp_ltl::Formula;
-use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 use std::fmt::Display;
 
@@ -134,24 +132,43 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
                     .collect()
             })
             .collect();
+        // Residual texts in the order of `min` (the order in which the store interns
+        // the state formulas).
+        let mut residuals: Vec<String> = min
+            .residual
+            .iter()
+            .map(|&res| {
+                let rf = exp.state_formula(res);
+                exp.store.to_text(rf, &name)
+            })
+            .collect();
+        let rank = progress_order(&ranges, &arena, min.dead);
         let frozen = arena.freeze();
-        let mut states = Vec::with_capacity(min.residual.len());
-        for (i, &res) in min.residual.iter().enumerate() {
-            let rf = exp.state_formula(res);
-            let transitions = ranges[i]
-                .iter()
-                .map(|&(g, t)| Transition {
-                    target: t,
-                    guard: frozen.guard(g),
-                })
-                .collect();
-            states.push(TaskState {
-                accepting: min.accepting[i],
-                residual: exp.store.to_text(rf, &name),
-                transitions,
-            });
+        let mut by_rank = vec![0; rank.len()];
+        for (q, &r) in rank.iter().enumerate() {
+            by_rank[r] = q;
         }
-        let (states, violated) = renumber_by_progress(states, min.dead);
+        let mut sorted: Vec<(usize, GuardRange)> = Vec::new();
+        let states: Vec<TaskState> = by_rank
+            .iter()
+            .map(|&q| {
+                sorted.clear();
+                sorted.extend(ranges[q].iter().map(|&(g, t)| (rank[t], g)));
+                sorted.sort_unstable_by_key(|e| e.0);
+                TaskState {
+                    accepting: min.accepting[q],
+                    residual: std::mem::take(&mut residuals[q]),
+                    transitions: sorted
+                        .iter()
+                        .map(|&(target, g)| Transition {
+                            target,
+                            guard: frozen.guard(g),
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        let violated = min.dead.map(|d| rank[d]);
         let done = (0..states.len()).find(|&q| {
             states[q].accepting
                 && states[q]
@@ -299,15 +316,17 @@ impl<A> TaskAutomaton<A> {
     }
 }
 
-/// Renumbers states in the order Dijkstra's algorithm settles them from the initial
-/// state under the default path cost ([`crate::paths::subgoal_cost`]), the rejecting
-/// sink last: along the preferred accepting path, state numbers increase.
-fn renumber_by_progress(
-    states: Vec<TaskState>,
+/// The new number of each state: the order in which Dijkstra's algorithm settles
+/// them from the initial state under the default path cost
+/// ([`crate::paths::subgoal_cost`]), the rejecting sink `dead` last: along the
+/// preferred accepting path, state numbers increase. `edges[q]` lists `(guard, target)`.
+fn progress_order(
+    edges: &[Vec<(GuardRange, usize)>],
+    arena: &GuardArena,
     dead: Option<StateId>,
-) -> (Vec<TaskState>, Option<StateId>) {
+) -> Vec<usize> {
     use std::cmp::Reverse;
-    let n = states.len();
+    let n = edges.len();
     let mut rank = vec![usize::MAX; n];
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = std::collections::BinaryHeap::new();
@@ -320,14 +339,14 @@ fn renumber_by_progress(
         }
         rank[q] = next;
         next += 1;
-        for t in &states[q].transitions {
-            if Some(t.target) == dead || rank[t.target] != usize::MAX {
+        for &(g, t) in &edges[q] {
+            if Some(t) == dead || rank[t] != usize::MAX {
                 continue;
             }
-            let nd = d + crate::paths::subgoal_cost(&t.guard);
-            if nd < dist[t.target] {
-                dist[t.target] = nd;
-                heap.push((Reverse(OrdF64(nd)), Reverse(t.target)));
+            let nd = d + crate::paths::cost_of_cubes(encoded_cubes(arena.words(g)));
+            if nd < dist[t] {
+                dist[t] = nd;
+                heap.push((Reverse(OrdF64(nd)), Reverse(t)));
             }
         }
     }
@@ -337,19 +356,7 @@ fn renumber_by_progress(
             next += 1;
         }
     }
-    let mut out: Vec<Option<TaskState>> = vec![None; n];
-    for (q, mut st) in states.into_iter().enumerate() {
-        for t in &mut st.transitions {
-            t.target = rank[t.target];
-        }
-        st.transitions.sort_by_key(|t| t.target);
-        out[rank[q]] = Some(st);
-    }
-    let states = out
-        .into_iter()
-        .map(|s| s.expect("invariant: ranks are a permutation"))
-        .collect();
-    (states, dead.map(|d| rank[d]))
+    rank
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -393,20 +400,24 @@ const PATH_BUDGET: usize = 1 << 16;
 fn explore(exp: &mut Expander, root: Fid) -> Raw {
     let n_atoms = exp.n_atoms;
     let init = exp.lift(root);
-    let mut index: FxHashMap<(Ref, bool), usize> = FxHashMap::default();
+    // The raw id of each (residual, bit), indexed by the residual's BDD node (node ids
+    // are dense), and the state whose edges a residual's other bit shares.
+    let mut index: Vec<[u32; 2]> = Vec::new();
+    let mut by_residual: Vec<u32> = Vec::new();
     let mut raw = Raw {
         residual: vec![init],
         accepting: vec![false],
         edges: Vec::new(),
         lits: GuardArena::default(),
     };
-    index.insert((init, false), 0);
-    // Both bits of one residual share their outgoing edges.
-    let mut by_residual: FxHashMap<Ref, usize> = FxHashMap::default();
+    dense(&mut index, init, [NONE; 2])[0] = 0;
     let mut walker = PathWalker {
         path: Vec::new(),
         assign: vec![0; n_atoms as usize],
         leaves: Vec::new(),
+        repeated: Vec::new(),
+        seen: Vec::new(),
+        walk: 0,
         budget: PATH_BUDGET,
         n_atoms,
     };
@@ -415,16 +426,16 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
     let mut q = 0;
     while q < raw.residual.len() {
         let s = raw.residual[q];
-        if let Some(&other) = by_residual.get(&s) {
-            let e = raw.edges[other].clone();
+        let other = dense(&mut by_residual, s, NONE);
+        if *other != NONE {
+            let e = raw.edges[*other as usize].clone();
             raw.edges.push(e);
             q += 1;
             continue;
         }
-        by_residual.insert(s, q);
+        *other = id32(q);
         let t = exp.compose(s);
-        walker.leaves.clear();
-        walker.budget = PATH_BUDGET;
+        walker.start(exp.bdd.node_count());
         let complete = walker.walk(exp, &mut raw.lits, t);
         let mut edges: Vec<(Gd, usize)> = Vec::new();
         // Targets reached by several paths: their guards are recomputed below.
@@ -436,12 +447,14 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
                        succ: Ref,
                        bit: bool| {
             let next = raw.residual.len();
-            let id = *index.entry((succ, bit)).or_insert(next);
-            if id == next {
+            let cell = &mut dense(&mut index, succ, [NONE; 2])[usize::from(bit)];
+            if *cell == NONE {
+                *cell = id32(next);
                 raw.residual.push(succ);
                 raw.accepting.push(bit);
                 slot.push((usize::MAX, 0));
             }
+            let id = *cell as usize;
             if slot[id].0 == q {
                 multi.push(slot[id].1);
             } else {
@@ -452,6 +465,10 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
         if complete {
             for &(g, succ, bit) in &walker.leaves {
                 add(&mut raw, &mut slot, &mut edges, g, succ, bit);
+            }
+            for &(succ, bit) in &walker.repeated {
+                let id = index[succ as usize][usize::from(bit)] as usize;
+                multi.push(slot[id].1);
             }
         } else {
             // Too many paths: split `T` symbolically.
@@ -489,19 +506,55 @@ fn explore(exp: &mut Expander, root: Fid) -> Raw {
     raw
 }
 
+/// "No entry" in the dense per-node tables of [`explore`].
+const NONE: u32 = u32::MAX;
+
+/// The entry of node `r` in a dense per-node table, grown with `empty` entries.
+fn dense<T: Copy>(table: &mut Vec<T>, r: Ref, empty: T) -> &mut T {
+    let i = r as usize;
+    if i >= table.len() {
+        table.resize((i + 1).max(2 * table.len()), empty);
+    }
+    &mut table[i]
+}
+
+fn id32(i: usize) -> u32 {
+    u32::try_from(i).expect("invariant: fewer than 2^32 states")
+}
+
 /// Enumerates the letter-paths of one expansion `T` (see [`explore`]).
 struct PathWalker {
-    /// The literals of the current path, in the order they were chosen.
-    path: Vec<Lit>,
+    /// The encoded literals of the current path, in the order they were chosen.
+    path: Vec<u32>,
     /// Per atom: 0 free, 1 false, 2 true on the current path.
     assign: Vec<u8>,
-    /// `(cube, successor, bit)`, cubes stored in the arena.
+    /// `(cube, successor, bit)` for the first path to each target, cubes stored in the
+    /// arena.
     leaves: Vec<(Gd, Ref, bool)>,
+    /// The targets `(successor, bit)` reached by more than one path (their guard is
+    /// not a cube, so no cube is stored for their other paths).
+    repeated: Vec<(Ref, bool)>,
+    /// Per node of `T` and bit: `walk << 1` when the current walk reached it, `| 1`
+    /// when more than once.
+    seen: Vec<[u64; 2]>,
+    /// Number of the current walk (from 1).
+    walk: u64,
     budget: usize,
     n_atoms: u32,
 }
 
 impl PathWalker {
+    /// Prepares a new walk of an expansion whose nodes are below `nodes`.
+    fn start(&mut self, nodes: usize) {
+        self.leaves.clear();
+        self.repeated.clear();
+        self.budget = PATH_BUDGET;
+        self.walk += 1;
+        if self.seen.len() < nodes {
+            self.seen.resize(nodes.max(2 * self.seen.len()), [0; 2]);
+        }
+    }
+
     /// Walks the atom levels of `t`; `false` when the budget ran out.
     fn walk(&mut self, exp: &mut Expander, out: &mut GuardArena, t: Ref) -> bool {
         match exp.bdd.var(t) {
@@ -541,16 +594,25 @@ impl PathWalker {
                         return false;
                     }
                     self.budget -= 1;
+                    let bit = acc == TRUE;
+                    let seen = &mut self.seen[succ as usize][usize::from(bit)];
+                    if *seen >> 1 == self.walk {
+                        if *seen & 1 == 0 {
+                            *seen |= 1;
+                            self.repeated.push((succ, bit));
+                        }
+                        return true;
+                    }
+                    *seen = self.walk << 1;
                     let len = u32::try_from(self.path.len()).expect("invariant: short path");
                     out.data.push(len);
                     let start = out.data.len();
-                    out.data
-                        .extend(self.path.iter().map(|&(v, pos)| encode(v, pos)));
+                    out.data.extend_from_slice(&self.path);
                     if extended {
                         out.data[start..].sort_unstable();
                     }
                     let start = u32::try_from(start).expect("invariant: fewer than 2^32 words");
-                    self.leaves.push((Gd::Cube(start, len), succ, acc == TRUE));
+                    self.leaves.push((Gd::Cube(start, len), succ, bit));
                     return true;
                 }
                 _ => {
@@ -578,7 +640,7 @@ impl PathWalker {
     }
 
     fn branch(&mut self, v: u32, value: bool) {
-        self.path.push((v, value));
+        self.path.push(encode(v, value));
         self.assign[v as usize] = 1 + u8::from(value);
     }
 
