@@ -322,9 +322,12 @@ impl<const D: usize> VoxelEdt<D> {
     #[inline]
     #[must_use]
     pub fn valid(&self, p: &[f64; D]) -> bool {
-        if !in_box(p, &self.lo, &self.hi) {
-            return false;
-        }
+        in_box(p, &self.lo, &self.hi) && self.valid[self.voxel(p)]
+    }
+
+    /// The index of the voxel holding `p` (clamped to the map).
+    #[inline]
+    fn voxel(&self, p: &[f64; D]) -> usize {
         let mut c = 0usize;
         for k in 0..D {
             let x = (p[k] - self.origin[k]) * self.inv_res;
@@ -340,7 +343,7 @@ impl<const D: usize> VoxelEdt<D> {
             };
             c += i * self.strides[k];
         }
-        self.valid[c]
+        c
     }
 
     /// Number of valid voxels.
@@ -353,6 +356,18 @@ impl<const D: usize> VoxelEdt<D> {
 impl<const D: usize> ValidityChecker for VoxelEdt<D> {
     fn is_valid(&self, p: &[f64]) -> bool {
         p.len() == D && self.valid(&to_array(p))
+    }
+
+    /// Starts loading the table entry of `p` (the table is larger than the caches).
+    fn prefetch(&self, p: &[f64]) {
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
+        if p.len() == D
+            && let Some(entry) = self.valid.get(self.voxel(&to_array(p)))
+        {
+            safe_arch::prefetch_t0(entry);
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "sse")))]
+        let _ = p;
     }
 
     fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {

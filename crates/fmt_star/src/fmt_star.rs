@@ -138,6 +138,10 @@ const NONE: u32 = u32::MAX;
 /// a scanned point costs a fraction of a row, its distance being one lane of a vector).
 const CELL_FRACTION: [f64; 5] = [0.5, 0.5, 0.6, 1.2, 0.5];
 
+/// How many draws ahead of its validity check a sample is drawn (and announced to the
+/// checker with [`ValidityChecker::prefetch`]).
+const SAMPLE_LOOKAHEAD: usize = 8;
+
 /// The sorted samples of one solve and their neighbourhood parameters.
 struct Samples<const D: usize> {
     grid: Grid<D>,
@@ -302,8 +306,21 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             .num_samples
             .saturating_mul(cfg.max_attempts_factor.max(1));
         let mut attempts = 0usize;
-        while stats.samples < cfg.num_samples && attempts < max_attempts {
+        // Draws are made SAMPLE_LOOKAHEAD ahead of their check, each announced to the
+        // checker then, so that look-ups that miss the cache overlap; the draws and the
+        // order of the checks are those of drawing one at a time (the generator is not
+        // used after sampling).
+        let mut ahead: [[f64; D]; SAMPLE_LOOKAHEAD] = std::array::from_fn(|_| {
             let p = self.space.sample_uniform(&mut rng);
+            self.checker.prefetch(&p);
+            p
+        });
+        let mut next = 0;
+        while stats.samples < cfg.num_samples && attempts < max_attempts {
+            let fresh = self.space.sample_uniform(&mut rng);
+            self.checker.prefetch(&fresh);
+            let p = std::mem::replace(&mut ahead[next], fresh);
+            next = (next + 1) % SAMPLE_LOOKAHEAD;
             attempts += 1;
             if self.checker.is_valid(&p) {
                 points.push(p);
@@ -579,6 +596,57 @@ mod tests {
             assert!(short.outcome.is_exact());
             assert_eq!(short, long);
         }
+    }
+
+    /// [`Disc`], recording the states it is asked about and announced.
+    #[derive(Default)]
+    struct Recording {
+        checked: std::cell::RefCell<Vec<Vec<f64>>>,
+        announced: std::cell::RefCell<Vec<Vec<f64>>>,
+    }
+    impl ValidityChecker for Recording {
+        fn is_valid(&self, p: &[f64]) -> bool {
+            self.checked.borrow_mut().push(p.to_vec());
+            Disc.is_valid(p)
+        }
+        fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {
+            Disc.check_motion(a, b)
+        }
+        fn prefetch(&self, p: &[f64]) {
+            self.announced.borrow_mut().push(p.to_vec());
+        }
+    }
+
+    #[test]
+    fn samples_are_checked_in_draw_order_after_being_announced() {
+        let space = EuclideanSpace::new([0.0; 2], [1.0; 2]);
+        let config = FmtStarConfig {
+            num_samples: 300,
+            seed: 7,
+            ..FmtStarConfig::default()
+        };
+        let planner = FmtStar::new(config, space, Recording::default()).unwrap();
+        let goal = GoalBall {
+            center: [0.9, 0.9],
+            radius: 0.05,
+        };
+        let plan = planner.solve(&[0.1, 0.1], &goal, &Termination::never());
+        let checked = planner.checker().checked.borrow();
+        let announced = planner.checker().announced.borrow();
+        // Start and goal first, then every draw of the generator, one at a time.
+        let draws = &checked[2..2 + plan.stats.sample_attempts];
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for d in draws {
+            assert_eq!(d, &space.sample_uniform(&mut rng).to_vec());
+        }
+        assert_eq!(
+            draws.iter().filter(|d| Disc.is_valid(d)).count(),
+            plan.stats.samples
+        );
+        assert_eq!(plan.stats.samples, 300);
+        // Each draw was announced SAMPLE_LOOKAHEAD draws before its check.
+        assert_eq!(&announced[..draws.len()], draws);
+        assert_eq!(announced.len(), draws.len() + SAMPLE_LOOKAHEAD);
     }
 
     #[test]

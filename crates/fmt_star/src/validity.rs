@@ -20,6 +20,12 @@ pub trait ValidityChecker {
     fn clearance(&self, _p: &[f64]) -> Option<f64> {
         None
     }
+
+    /// A hint that [`ValidityChecker::is_valid`] will soon be asked about `p`: a checker
+    /// whose look-ups miss the cache (a large voxel table) may start loading what `p`
+    /// needs. [`crate::FmtStar`] announces each sample a few draws before checking it.
+    /// The default does nothing.
+    fn prefetch(&self, _p: &[f64]) {}
 }
 
 impl<T: ValidityChecker + ?Sized> ValidityChecker for &T {
@@ -31,6 +37,9 @@ impl<T: ValidityChecker + ?Sized> ValidityChecker for &T {
     }
     fn clearance(&self, p: &[f64]) -> Option<f64> {
         (**self).clearance(p)
+    }
+    fn prefetch(&self, p: &[f64]) {
+        (**self).prefetch(p);
     }
 }
 
