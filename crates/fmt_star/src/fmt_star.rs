@@ -506,16 +506,28 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 let px = pos[x];
                 let mut best = f64::INFINITY;
                 let mut best_y = NONE;
-                for y in &arena[xa as usize..xb as usize] {
-                    let y = y.get();
-                    // Infinite for nodes that are not open. The cost is computed for every
-                    // neighbour: whether one is open is data-dependent, so a branch on it
-                    // mispredicts; an improvement of `best` is rare.
-                    let c = open_cost[y as usize] + self.space.distance(&pos[y as usize], &px);
+                // The cost is computed for every neighbour (`open_cost` is infinite for
+                // nodes that are not open): whether one is open is data-dependent, so a
+                // branch on it mispredicts; an improvement of `best` is rare. Distances
+                // four at a time, the neighbours still taken in list order.
+                let mut consider = |y: u32, d: f64| {
+                    let c = open_cost[y as usize] + d;
                     if c < best {
                         best = c;
                         best_y = y;
                     }
+                };
+                let mut quads = arena[xa as usize..xb as usize].chunks_exact(4);
+                for quad in &mut quads {
+                    let y: [u32; 4] = std::array::from_fn(|t| quad[t].get());
+                    let d = self.space.distances4(y.map(|y| &pos[y as usize]), &px);
+                    for t in 0..4 {
+                        consider(y[t], d[t]);
+                    }
+                }
+                for y in quads.remainder() {
+                    let y = y.get();
+                    consider(y, self.space.distance(&pos[y as usize], &px));
                 }
                 if best_y == NONE {
                     continue;
