@@ -25,9 +25,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Measured (equivalent, wrong) per dataset: a regression floor and ceiling.
-const LIFTED: (usize, usize) = (523, 41);
+const LIFTED: (usize, usize) = (524, 41);
 const OSM: (usize, usize) = (428, 81);
-const CLEANUP: (usize, usize) = (287, 10);
+const CLEANUP: (usize, usize) = (304, 10);
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nl2ltl/lang2ltl/data")
@@ -372,7 +372,7 @@ fn lang2ltl_cleanup_world() {
         });
     }
     // A referent is a room when its name holds exactly one colour word and a room word
-    // (Cleanup World draws its rooms as coloured rectangles).
+    // (Cleanup World draws its rooms as coloured rectangles and squares).
     let align = move |name: &str| {
         let words: Vec<&str> = name.split('_').collect();
         let found: Vec<&str> = colours
@@ -392,6 +392,8 @@ fn lang2ltl_cleanup_world() {
                     | "areas"
                     | "rectangle"
                     | "rectangles"
+                    | "square"
+                    | "squares"
             )
         });
         match found[..] {

@@ -218,6 +218,26 @@ fn general_english_beyond_the_development_set() {
             "avoiding the plant, go to the couch",
             "F near[couch] & G !near[plant]",
         ),
+        // Passing through a place is being near it.
+        (
+            "go to the kitchen, then the bedroom, but never go through the hallway",
+            "F(near[kitchen] & F near[bedroom]) & G !near[hallway]",
+        ),
+        (
+            "go to the bedroom without walking past the kitchen",
+            "F near[bedroom] & G !near[kitchen]",
+        ),
+        // Each object with its own destination; a shared one when only the last has one.
+        (
+            "put the bottle in the bin and the can on the counter",
+            "F(near[bottle] & F(pick[bottle] & F(near[bin] & F release[bottle, bin]))) \
+             & F(near[can] & F(pick[can] & F(near[counter] & F release[can, counter])))",
+        ),
+        (
+            "put the bottle and the can on the counter",
+            "F(near[bottle] & F(pick[bottle] & F(near[counter] & F release[bottle, counter]))) \
+             & F(near[can] & F(pick[can] & F(near[counter] & F release[can, counter])))",
+        ),
     ];
     for (text, want) in cases {
         assert_eq!(translate(text).unwrap(), want, "{text}");

@@ -2135,6 +2135,7 @@ impl<'a> Parser<'a> {
             &["go", "to"],
             &["go", "by"],
             &["go", "past"],
+            &["go", "through"],
             &["go", "into"],
             &["go", "in"],
             &["get", "close", "to"],
@@ -2150,7 +2151,10 @@ impl<'a> Parser<'a> {
             &["going", "close", "to"],
             &["going", "to"],
             &["going", "by"],
+            &["going", "past"],
+            &["going", "through"],
             &["passing", "by"],
+            &["passing", "through"],
             &["passing", "near"],
             &["passing"],
             &["visiting"],
@@ -2172,6 +2176,11 @@ impl<'a> Parser<'a> {
             &["head", "to"],
             &["walk", "to"],
             &["walk", "by"],
+            &["walk", "past"],
+            &["walk", "through"],
+            &["walking", "by"],
+            &["walking", "past"],
+            &["walking", "through"],
         ])
     }
 
@@ -2962,6 +2971,24 @@ impl<'a> Parser<'a> {
         if dest.is_none() && list.items.len() == 1 {
             dest = self.reinterpret_destination(&list.items[0]);
         }
+        // "put the bottle in the bin and the can on the counter": each object has its own
+        // destination.
+        if dest.is_none()
+            && list.items.len() > 1
+            && list
+                .items
+                .iter()
+                .all(|np| self.destination_link(np).is_some())
+        {
+            let mut dests = Vec::with_capacity(list.items.len());
+            for np in &list.items {
+                match self.reinterpret_destination(np) {
+                    Some(d) => dests.push(d),
+                    None => return self.refuse(start, "where should it go? (no destination)"),
+                }
+            }
+            return self.deliver_each(ctx, list, dests);
+        }
         if dest.is_none()
             && list.items.len() > 1
             && let Some(last) = list.items.last()
@@ -3037,12 +3064,13 @@ impl<'a> Parser<'a> {
 
     /// `put the apple on the macbook`: the object's last spatial modifier was really the
     /// destination.
-    fn reinterpret_destination(&mut self, np: &Np) -> Option<Dest> {
+    /// The place that an object's last own `on`/`in`/`next to` phrase names, when that
+    /// phrase can be read as where to put the object instead.
+    fn destination_link(&self, np: &Np) -> Option<EntityId> {
         let NpKind::Entity(e) = np.kind else {
             return None;
         };
-        let entity = &self.prog.entities[e];
-        let last = entity.links.last()?;
+        let last = self.prog.entities[e].links.last()?;
         if last.args.len() != 1
             || !matches!(last.comparator, Comparator::IsAbove | Comparator::IsNextTo)
             || np.own_links == 0
@@ -3056,15 +3084,31 @@ impl<'a> Parser<'a> {
         if !nested.links.is_empty() && nested.span.start >= np.span.start {
             return None;
         }
-        self.prog.entities[e].links.pop();
+        Some(dest)
+    }
+
+    fn reinterpret_destination(&mut self, np: &Np) -> Option<Dest> {
+        let dest = self.destination_link(np)?;
+        if let NpKind::Entity(e) = np.kind {
+            self.prog.entities[e].links.pop();
+        }
         Some(Dest::Entity(dest))
     }
 
     fn deliver_items(&mut self, ctx: Ctx, list: NpList, dest: Dest) -> Result<()> {
+        let dests = vec![dest; list.items.len()];
+        self.deliver_each(ctx, list, dests)
+    }
+
+    /// Carries each object of `list` to its destination in `dests` (one per object).
+    fn deliver_each(&mut self, ctx: Ctx, list: NpList, dests: Vec<Dest>) -> Result<()> {
         let start = ctx.start;
         self.frame = Some(Frame::Deliver);
+        let Some(last_dest) = dests.last().cloned() else {
+            return self.refuse(start, "expected an object to carry");
+        };
         let mut groups = Vec::new();
-        for np in list.items {
+        for (np, dest) in list.items.into_iter().zip(dests) {
             let count = np.count.unwrap_or(1).max(1);
             let object = match np.kind {
                 NpKind::Entity(e) => e,
@@ -3087,7 +3131,7 @@ impl<'a> Parser<'a> {
         }
         self.held = None;
         self.soft_me = None;
-        self.last_dest = Some(dest);
+        self.last_dest = Some(last_dest);
         self.note(start, "carry and release");
         let items = if groups.len() == 1 {
             groups.pop().unwrap_or_default()
