@@ -1,6 +1,14 @@
 //! Post-processing of TGBAs, as in Spot's `postprocessor`: useless-SCC removal,
 //! direct-simulation reduction, and WDBA minimisation for obligation languages.
 //!
+//! * **Pruning** (Spot's `scc_filter`): states that reach no accepting SCC go, and so do
+//!   the marks on edges between SCCs and inside non-accepting SCCs, which no accepting
+//!   run sees infinitely often. Clearing them before simulation lets a state of a
+//!   non-accepting SCC be simulated by one that carries marks (the copies of
+//!   `x U (y | G a)` that took the `G a` branch with an obligation still pending are
+//!   simulated by the states that did not). Acceptance sets that the same edges carry
+//!   are then merged into one.
+//!
 //! All work happens on [`Aut`], a TGBA whose guards are BDDs of one manager and whose
 //! acceptance marks are bit sets (at most 64 sets).
 //!
@@ -98,7 +106,7 @@ impl Aut {
     }
 
     /// Removes states that cannot reach an accepting SCC or are unreachable, clears
-    /// marks on edges between SCCs, and renumbers breadth first from state 0.
+    /// marks on edges between SCCs and inside non-accepting ones, and renumbers breadth first from state 0.
     pub(crate) fn prune(&mut self) {
         let n = self.len();
         if n == 0 {
@@ -152,7 +160,11 @@ impl Aut {
                     .filter(|e| useful[e.t])
                     .map(|e| AEdge {
                         g: e.g,
-                        m: if comp[u] == comp[e.t] { e.m } else { 0 },
+                        m: if comp[u] == comp[e.t] && accepting[comp[u]] {
+                            e.m
+                        } else {
+                            0
+                        },
                         t: new_id[e.t],
                     })
                     .collect()
@@ -769,6 +781,48 @@ impl Aut {
         kept
     }
 
+    /// Merges the acceptance sets that exactly the same edges carry (`Inf(a) & Inf(b)`
+    /// is then `Inf(a)`, as in Spot's acceptance simplification): after [`Aut::prune`]
+    /// clears the marks outside accepting SCCs, a piece whose accepting SCCs carry all
+    /// their sets on the same edges needs one. Returns, per set kept, the old sets it
+    /// stands for.
+    pub(crate) fn merge_equal_marks(&mut self) -> Vec<Vec<usize>> {
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut by_edges: FxHashMap<Vec<(usize, usize)>, usize> = FxHashMap::default();
+        for m in 0..self.k {
+            let carriers: Vec<(usize, usize)> = self
+                .edges
+                .iter()
+                .enumerate()
+                .flat_map(|(u, es)| {
+                    es.iter()
+                        .enumerate()
+                        .filter(move |(_, e)| e.m >> m & 1 == 1)
+                        .map(move |(i, _)| (u, i))
+                })
+                .collect();
+            match by_edges.get(&carriers) {
+                Some(&g) => groups[g].push(m),
+                None => {
+                    by_edges.insert(carriers, groups.len());
+                    groups.push(vec![m]);
+                }
+            }
+        }
+        if groups.len() < self.k {
+            for es in &mut self.edges {
+                for e in es.iter_mut() {
+                    e.m = groups
+                        .iter()
+                        .enumerate()
+                        .fold(0, |acc, (i, g)| acc | (e.m >> g[0] & 1) << i);
+                }
+            }
+            self.k = groups.len();
+        }
+        groups
+    }
+
     /// Whether every accepting SCC is a bottom SCC (no edge leaves it); after
     /// [`Aut::prune`], exactly when no accepting SCC reaches another one.
     fn accepting_sccs_are_bottom(&self, comp: &[usize], accepting: &[bool]) -> bool {
@@ -918,4 +972,51 @@ pub(crate) fn suspended_union(bdd: &mut Bdd, a: &Aut, s: &Aut) -> Option<(Aut, P
             _ => vec![(ea.g, ea.m | all_s, None)],
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn edge(g: Ref, m: Marks, t: usize) -> AEdge {
+        AEdge { g, m, t }
+    }
+
+    /// State 0 loops with set 0 only (a non-accepting SCC over two sets) and moves to
+    /// state 1, which loops with both sets.
+    fn two_sccs(bdd: &mut Bdd) -> Aut {
+        let p = bdd.ithvar(0);
+        Aut {
+            k: 2,
+            edges: vec![
+                vec![edge(TRUE, 0b01, 0), edge(p, 0b11, 1)],
+                vec![edge(TRUE, 0b11, 1)],
+            ],
+            origin: vec![vec![0], vec![1]],
+        }
+    }
+
+    #[test]
+    fn prune_clears_marks_outside_accepting_sccs() {
+        let mut bdd = Bdd::new();
+        let mut aut = two_sccs(&mut bdd);
+        aut.prune();
+        assert_eq!(aut.edges[0].iter().map(|e| e.m).collect::<Vec<_>>(), [0, 0]);
+        assert_eq!(aut.edges[1][0].m, 0b11);
+    }
+
+    #[test]
+    fn equal_marks_merge_and_different_ones_stay() {
+        let mut bdd = Bdd::new();
+        let mut aut = two_sccs(&mut bdd);
+        // Set 0 and set 1 differ on the loop of state 0: both stay.
+        assert_eq!(aut.clone().merge_equal_marks(), [vec![0], vec![1]]);
+        aut.prune();
+        // After pruning both sets sit on the same edge: one set stands for both.
+        assert_eq!(aut.merge_equal_marks(), [vec![0, 1]]);
+        assert_eq!(aut.k, 1);
+        assert_eq!(aut.edges[1][0].m, 0b1);
+        assert!(accepts(&bdd, &aut, &[], &[Letter::from_true_atoms([0])]));
+        assert!(!accepts(&bdd, &aut, &[], &[Letter::from_true_atoms([])]));
+    }
 }

@@ -20,7 +20,8 @@
 //!    letters are covered by one to the same successor with strictly more marks is
 //!    dropped (it is dominated). States with equal expansions are one state, and
 //!    bisimilar states are merged.
-//! 4. Post-processing (module `reduce`, [`Tgba::new`] only): useless-SCC removal, a
+//! 4. Post-processing (module `reduce`, [`Tgba::new`] only): useless-SCC removal (with
+//!    the marks outside accepting SCCs), a
 //!    self-loop on every letter a transient `G a | …` state can wait on (see
 //!    `waiting_guard`), direct-simulation reduction (quotient and "little brothers"), and WDBA
 //!    minimisation when the result is smaller and the formula is an obligation
@@ -34,7 +35,8 @@
 //!    accepting SCC; a disjunction `ψ | s` with a complete automaton for `s` runs `s`
 //!    only in `ψ`'s initial SCC. Each product is reduced as in step 4, and a small
 //!    result is compared with the reduced tableau of the whole formula (the smaller
-//!    wins), which sees implications across the parts.
+//!    wins), which sees implications across the parts. Acceptance sets that the same
+//!    edges of the result carry are merged.
 //! 6. Useless-SCC removal: states that cannot reach an accepting strongly connected
 //!    component are removed, and marks outside accepting SCCs are cleared.
 //!
@@ -131,7 +133,18 @@ impl<A: Clone + Ord + Display> Tgba<A> {
                 names: &names,
                 atom: &name,
             };
-            let whole = piece(&mut exp, root, neg, true, &sets);
+            let mut whole = piece(&mut exp, root, neg, true, &sets);
+            let groups = whole.aut.merge_equal_marks();
+            let names = groups
+                .iter()
+                .map(|g| {
+                    g.iter()
+                        .map(|&m| whole.names[m].as_str())
+                        .collect::<Vec<_>>()
+                        .join(" & ")
+                })
+                .collect();
+            whole.names = names;
             let states = (0..whole.aut.len())
                 .map(|q| TgbaState {
                     label: whole.labels[q].clone(),

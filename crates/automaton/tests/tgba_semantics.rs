@@ -177,6 +177,15 @@ fn reduced_automata_of_patterns_match_semantics_exhaustively() {
         ("F(p2 | G(p0 | XGp1))", false, 4),
         ("F(p0 | XG(p1 | XGp2))", false, 4),
         ("F(XGp0 | p1)", false, 3),
+        // Marks inside non-accepting SCCs are cleared before simulation: the copies
+        // that committed to the `G` branch with a pending obligation (no accepting
+        // cycle) become simulated by the uncommitted states.
+        (
+            "G(p0 -> ((p1 -> (!p2 U (!p2 & p3 & X(!p2 U p4)))) U (p2 | G(p1 -> (p3 & XFp4)))))",
+            false,
+            8,
+        ),
+        ("Fp0 U Gp1", false, 3),
     ];
     for (text, wdba, most) in cases {
         let f = limp_ltl::parse(text).unwrap();
@@ -195,6 +204,37 @@ fn reduced_automata_of_patterns_match_semantics_exhaustively() {
         let atoms: Vec<Atom> = t.atoms().to_vec();
         let (prefix, cycle) = if atoms.len() <= 3 { (2, 2) } else { (1, 2) };
         for w in all_lassos(&atoms, prefix, cycle) {
+            let (p, c) = (letters(&t, w.prefix()), letters(&t, w.cycle()));
+            assert_eq!(t.accepts(&p, &c), satisfies(&f, &w), "{text} on {w:?}");
+        }
+    }
+}
+
+/// Acceptance sets that the same edges carry are merged into one (after the marks
+/// outside accepting SCCs are cleared), and the automaton still reads the formula's
+/// language on every short lasso word.
+#[test]
+fn equal_acceptance_sets_are_merged() {
+    let cases = [
+        // (formula, acceptance sets)
+        ("!(Gp2 | Gp0 | (G(p0 | GFp1) & G(p2 | GF!p1)))", 1),
+        ("p0 U (p1 & X(p2 U p3))", 1),
+        ("Fp0 U Gp1", 1),
+        // Two sets on different edges of one accepting SCC stay apart.
+        ("GFp0 & GFp1", 2),
+    ];
+    for (text, sets) in cases {
+        let f = limp_ltl::parse(text).unwrap();
+        let t = Tgba::new(&f);
+        assert_eq!(
+            t.acceptance_sets(),
+            sets,
+            "{text}: {:?}",
+            t.acceptance_names()
+        );
+        assert_eq!(t.acceptance_names().len(), sets, "{text}");
+        let atoms: Vec<Atom> = t.atoms().to_vec();
+        for w in all_lassos(&atoms, 2, 2) {
             let (p, c) = (letters(&t, w.prefix()), letters(&t, w.cycle()));
             assert_eq!(t.accepts(&p, &c), satisfies(&f, &w), "{text} on {w:?}");
         }
