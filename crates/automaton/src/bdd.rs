@@ -344,9 +344,20 @@ impl Bdd {
         self.intersects(a0, b0) || self.intersects(a1, b1)
     }
 
-    /// Whether `a` implies `b`.
-    pub(crate) fn implies(&mut self, a: Ref, b: Ref) -> bool {
-        self.diff(a, b) == FALSE
+    /// Whether `a` implies `b`: a walk of both BDDs, like [`Bdd::intersects`], that
+    /// builds no node (the simulation of module `reduce` asks it for many pairs of
+    /// guards).
+    pub(crate) fn implies(&self, a: Ref, b: Ref) -> bool {
+        if a == FALSE || b == TRUE || a == b {
+            return true;
+        }
+        if a == TRUE || b == FALSE {
+            return false;
+        }
+        let var = self.level(a).min(self.level(b));
+        let (a0, a1) = self.cofactors(a, var);
+        let (b0, b1) = self.cofactors(b, var);
+        self.implies(a0, b0) && self.implies(a1, b1)
     }
 
     /// Evaluates `f` under an assignment given as a predicate on variables.
@@ -580,6 +591,40 @@ mod tests {
                     }
                 }
                 assert_ne!(rest, f, "cube {i} is redundant for {table:#x}");
+            }
+        }
+    }
+
+    #[test]
+    fn implies_agrees_with_truth_tables() {
+        let tables = [
+            0x6996u32, 0x8001, 0xfffe, 0x0f0f, 0x1234, 0xe8e8, 0x7ff7, 0, 0xffff,
+        ];
+        let mut b = Bdd::new();
+        let fs: Vec<Ref> = tables
+            .iter()
+            .map(|&table| {
+                let mut f = FALSE;
+                for m in all_assignments(4) {
+                    if table >> m & 1 == 1 {
+                        let lits: Vec<Lit> = (0..4).map(|v| (v, m >> v & 1 == 1)).collect();
+                        let c = b.cube(&lits);
+                        f = b.or(f, c);
+                    }
+                }
+                f
+            })
+            .collect();
+        for (i, &f) in fs.iter().enumerate() {
+            for (j, &g) in fs.iter().enumerate() {
+                let want = tables[i] & !tables[j] & 0xffff == 0;
+                assert_eq!(
+                    b.implies(f, g),
+                    want,
+                    "{:#x} => {:#x}",
+                    tables[i],
+                    tables[j]
+                );
             }
         }
     }

@@ -244,32 +244,176 @@ pub(crate) fn tarjan(adj: &[Vec<usize>]) -> Vec<usize> {
     comp
 }
 
+/// Largest number of atoms for which [`direct_simulation`] reads guards as truth
+/// tables (4096 letters, 64 words a guard).
+const TABLE_ATOMS: u32 = 12;
+
+/// Sets of letters as the simulation needs them: unions of edge guards and inclusion.
+trait LetterSets {
+    type Set;
+    fn empty(&mut self) -> Self::Set;
+    /// Adds the guard of edge `i` of state `q` to `s`.
+    fn add(&mut self, s: &mut Self::Set, q: usize, i: usize);
+    /// Whether the guard of edge `i` of state `p` lies within `s`.
+    fn within(&mut self, p: usize, i: usize, s: &Self::Set) -> bool;
+}
+
+/// Guards as BDDs.
+struct BddSets<'a> {
+    bdd: &'a mut Bdd,
+    aut: &'a Aut,
+}
+
+impl LetterSets for BddSets<'_> {
+    type Set = Ref;
+    fn empty(&mut self) -> Ref {
+        FALSE
+    }
+    fn add(&mut self, s: &mut Ref, q: usize, i: usize) {
+        *s = self.bdd.or(*s, self.aut.edges[q][i].g);
+    }
+    fn within(&mut self, p: usize, i: usize, s: &Ref) -> bool {
+        self.bdd.implies(self.aut.edges[p][i].g, *s)
+    }
+}
+
+/// Guards as truth tables over the letters (bit `l`: the letter whose atom `v` is true
+/// iff bit `v` of `l` is set).
+struct TableSets {
+    words: usize,
+    tables: Vec<Vec<Vec<u64>>>,
+}
+
+impl TableSets {
+    /// The tables of `aut`'s guards, or `None` when they mention more than
+    /// [`TABLE_ATOMS`] atoms.
+    fn new(bdd: &Bdd, aut: &Aut) -> Option<Self> {
+        fn max_var(bdd: &Bdd, f: Ref, seen: &mut FxHashMap<Ref, ()>) -> Option<u32> {
+            let v = bdd.var(f)?;
+            if seen.insert(f, ()).is_some() {
+                return Some(v);
+            }
+            let (lo, hi) = (max_var(bdd, bdd.lo(f), seen), max_var(bdd, bdd.hi(f), seen));
+            Some(v.max(lo.unwrap_or(0)).max(hi.unwrap_or(0)))
+        }
+        let mut seen = FxHashMap::default();
+        let atoms = aut
+            .edges
+            .iter()
+            .flatten()
+            .filter_map(|e| max_var(bdd, e.g, &mut seen))
+            .max()
+            .map_or(0, |v| v + 1);
+        if atoms > TABLE_ATOMS {
+            return None;
+        }
+        let words = (1usize << atoms).div_ceil(64);
+        // Letters (over at least 6 atoms, the unused ones free) with atom `v` true.
+        let masks: Vec<Vec<u64>> = (0..atoms)
+            .map(|v| {
+                (0..words)
+                    .map(|w| {
+                        (0..64).fold(0u64, |acc, b| {
+                            acc | u64::from((w * 64 + b) >> v & 1 == 1) << b
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut memo: FxHashMap<Ref, Vec<u64>> = FxHashMap::default();
+        fn table(
+            bdd: &Bdd,
+            f: Ref,
+            words: usize,
+            masks: &[Vec<u64>],
+            memo: &mut FxHashMap<Ref, Vec<u64>>,
+        ) -> Vec<u64> {
+            match f {
+                FALSE => return vec![0; words],
+                TRUE => return vec![u64::MAX; words],
+                _ => {}
+            }
+            if let Some(t) = memo.get(&f) {
+                return t.clone();
+            }
+            let v = bdd.var(f).expect("invariant: non-terminal") as usize;
+            let lo = table(bdd, bdd.lo(f), words, masks, memo);
+            let hi = table(bdd, bdd.hi(f), words, masks, memo);
+            let t: Vec<u64> = (0..words)
+                .map(|w| (lo[w] & !masks[v][w]) | (hi[w] & masks[v][w]))
+                .collect();
+            memo.insert(f, t.clone());
+            t
+        }
+        let tables = aut
+            .edges
+            .iter()
+            .map(|es| {
+                es.iter()
+                    .map(|e| table(bdd, e.g, words, &masks, &mut memo))
+                    .collect()
+            })
+            .collect();
+        Some(Self { words, tables })
+    }
+}
+
+impl LetterSets for TableSets {
+    type Set = Vec<u64>;
+    fn empty(&mut self) -> Vec<u64> {
+        vec![0; self.words]
+    }
+    fn add(&mut self, s: &mut Vec<u64>, q: usize, i: usize) {
+        for (x, y) in s.iter_mut().zip(&self.tables[q][i]) {
+            *x |= y;
+        }
+    }
+    fn within(&mut self, p: usize, i: usize, s: &Vec<u64>) -> bool {
+        self.tables[p][i].iter().zip(s).all(|(x, y)| x & !y == 0)
+    }
+}
+
 /// The maximal direct simulation: `sim[p][q]` iff `q` simulates `p`.
 fn direct_simulation(bdd: &mut Bdd, aut: &Aut) -> Vec<Vec<bool>> {
+    match TableSets::new(bdd, aut) {
+        Some(mut tables) => simulation_over(&mut tables, aut),
+        None => simulation_over(&mut BddSets { bdd, aut }, aut),
+    }
+}
+
+/// [`direct_simulation`] with the guards read through `sets`.
+fn simulation_over<S: LetterSets>(sets: &mut S, aut: &Aut) -> Vec<Vec<bool>> {
     let n = aut.len();
     let mut sim = vec![vec![true; n]; n];
+    // Per `q` (the candidate simulator), the letters on which `q` matches an edge to
+    // `t` with marks `m`: the states compared with `q` share many targets and marks.
+    // Refuting `sim[p][q]` only changes the covers towards `p`.
+    let mut covers: FxHashMap<(usize, Marks), S::Set> = FxHashMap::default();
     loop {
         let mut changed = false;
-        for p in 0..n {
-            for q in 0..n {
+        for q in 0..n {
+            covers.clear();
+            for p in 0..n {
                 if p == q || !sim[p][q] {
                     continue;
                 }
-                let ok = aut.edges[p].iter().all(|e| {
-                    let mut cover = FALSE;
-                    for f in &aut.edges[q] {
-                        if e.m & !f.m == 0 && sim[e.t][f.t] {
-                            cover = bdd.or(cover, f.g);
-                            if cover == TRUE {
-                                break;
+                let ok = (0..aut.edges[p].len()).all(|i| {
+                    let e = aut.edges[p][i];
+                    let cover = covers.entry((e.t, e.m)).or_insert_with(|| {
+                        let mut c = sets.empty();
+                        for (j, f) in aut.edges[q].iter().enumerate() {
+                            if e.m & !f.m == 0 && sim[e.t][f.t] {
+                                sets.add(&mut c, q, j);
                             }
                         }
-                    }
-                    bdd.implies(e.g, cover)
+                        c
+                    });
+                    sets.within(p, i, cover)
                 });
                 if !ok {
                     sim[p][q] = false;
                     changed = true;
+                    covers.retain(|&(t, _), _| t != p);
                 }
             }
         }
@@ -323,7 +467,12 @@ pub(crate) fn simulate(bdd: &mut Bdd, aut: &Aut) -> Aut {
         for (i, e) in old.iter().enumerate() {
             let mut dom = FALSE;
             for (j, f) in old.iter().enumerate() {
-                if i != j && e.m & !f.m == 0 && le(e.t, f.t) && (e.t != f.t || e.m != f.m) {
+                if i != j
+                    && e.m & !f.m == 0
+                    && le(e.t, f.t)
+                    && (e.t != f.t || e.m != f.m)
+                    && bdd.intersects(e.g, f.g)
+                {
                     dom = bdd.or(dom, f.g);
                 }
             }
@@ -993,6 +1142,57 @@ mod tests {
                 vec![edge(TRUE, 0b11, 1)],
             ],
             origin: vec![vec![0], vec![1]],
+        }
+    }
+
+    /// Random automata over 3 atoms: the truth-table and BDD readings of the guards
+    /// give the same simulation relation.
+    #[test]
+    fn simulation_over_tables_and_bdds_agree() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for _ in 0..64 {
+            let mut bdd = Bdd::new();
+            let n = 2 + (next() % 5) as usize;
+            let edges: Vec<Vec<AEdge>> = (0..n)
+                .map(|_| {
+                    (0..1 + next() % 4)
+                        .filter_map(|_| {
+                            let table = next() & 0xff;
+                            let mut g = FALSE;
+                            for l in 0..8u32 {
+                                if table >> l & 1 == 1 {
+                                    let lits: Vec<(u32, bool)> =
+                                        (0..3).map(|v| (v, l >> v & 1 == 1)).collect();
+                                    let c = bdd.cube(&lits);
+                                    g = bdd.or(g, c);
+                                }
+                            }
+                            (g != FALSE).then(|| edge(g, next() & 0b11, next() as usize % n))
+                        })
+                        .collect()
+                })
+                .collect();
+            let aut = Aut {
+                k: 2,
+                edges,
+                origin: (0..n).map(|q| vec![q]).collect(),
+            };
+            let mut tables = TableSets::new(&bdd, &aut).expect("3 atoms");
+            let by_tables = simulation_over(&mut tables, &aut);
+            let by_bdds = simulation_over(
+                &mut BddSets {
+                    bdd: &mut bdd,
+                    aut: &aut,
+                },
+                &aut,
+            );
+            assert_eq!(by_tables, by_bdds);
         }
     }
 

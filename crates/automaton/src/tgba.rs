@@ -471,9 +471,11 @@ fn piece(exp: &mut Expander, f: Fid, neg: Option<Fid>, unions: bool, sets: &Sets
     };
     // The tableau of the whole can still be smaller (its implication pruning sees
     // across the parts: `(F p | q) & G F p` is `G F p`). For small composed automata
-    // it is tried while it stays within reach of their size; large ones are where the
-    // tableau blows up (`(G F p1 | F G p2) & … & (G F p6 | F G p7)`: 730 states).
-    if composed.aut.len() > 32 {
+    // it is tried while it stays within reach of their size; larger ones are where the
+    // tableau blows up (`(G F p1 | F G p2) & … & (G F p6 | F G p7)`: 730 states, and
+    // over a second to explore its first 72). On the benchmark families it only won
+    // on composed automata of up to 6 states.
+    if composed.aut.len() > 16 {
         return composed;
     }
     let cap = 2 * composed.aut.len() + 16;
