@@ -218,6 +218,10 @@ fn general_english_beyond_the_development_set() {
             "avoiding the plant, go to the couch",
             "F near[couch] & G !near[plant]",
         ),
+        (
+            "go to the sofa while avoiding every door",
+            "F near[sofa] & G !near[door]",
+        ),
         // Passing through a place is being near it.
         (
             "go to the kitchen, then the bedroom, but never go through the hallway",
@@ -271,6 +275,8 @@ fn ambiguous_or_unbounded_phrasings_are_refused_with_the_span() {
             "put the can from the table in the fridge",
             "put the can from the table in the fridge",
         ),
+        ("visit every chair", "every chair"),
+        ("bring each cup to the sink", "each cup to the sink"),
     ] {
         match OfflineTranslator::new().translate(text) {
             Err(TranslateError::NotUnderstood { span, text: q, .. }) => {

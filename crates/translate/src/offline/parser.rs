@@ -2613,6 +2613,7 @@ impl<'a> Parser<'a> {
     fn visit_targets(&mut self, ctx: Ctx) -> Result<()> {
         self.frame = Some(Frame::Visit);
         let list = self.np_list(TOP, true)?;
+        self.refuse_universal(&list)?;
         self.skip_place_fillers();
         // ", in any order", ", in that order", ", exactly twice".
         if self.at(&[","])
@@ -2846,6 +2847,7 @@ impl<'a> Parser<'a> {
             to_me = true;
         }
         let list = self.np_list(TOP, false)?;
+        self.refuse_universal(&list)?;
         if verb == PickVerb::PickUpLater
             && !self.eat(&["up"])
             && self.toks[self.pos - 1].text != "up"
@@ -2959,6 +2961,7 @@ impl<'a> Parser<'a> {
             return self.refuse(start, "unexpected `move to` here");
         }
         let list = self.np_list(TOP, false)?;
+        self.refuse_universal(&list)?;
         self.eat_any(&[&["back"], &["over"], &["off"], &["down"]]);
         if dest.is_none() {
             dest = self.destination(start)?;
@@ -3015,6 +3018,29 @@ impl<'a> Parser<'a> {
         };
         self.eat(&["instead"]);
         self.deliver_items(ctx, list, dest)
+    }
+
+    /// `visit every chair`, `bring each cup`: a referent names one object, so visiting or
+    /// carrying all of them cannot be said as one step (avoiding every door can; `each
+    /// landmark` refers back to the places named before).
+    fn refuse_universal(&self, list: &NpList) -> Result<()> {
+        for np in &list.items {
+            if !matches!(np.kind, NpKind::Entity(_)) {
+                continue;
+            }
+            let universal = self.toks.iter().position(|t| {
+                np.span.start <= t.span.start
+                    && t.span.end <= np.span.end
+                    && matches!(t.text.as_str(), "every" | "each")
+            });
+            if let Some(i) = universal {
+                return self.refuse(
+                    i,
+                    "`every`/`each`: one step reaches only one of them; name them one by one",
+                );
+            }
+        }
+        Ok(())
     }
 
     fn at_instead_later(&self) -> bool {
