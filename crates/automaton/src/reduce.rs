@@ -256,6 +256,8 @@ trait LetterSets {
     fn add(&mut self, s: &mut Self::Set, q: usize, i: usize);
     /// Whether the guard of edge `i` of state `p` lies within `s`.
     fn within(&mut self, p: usize, i: usize, s: &Self::Set) -> bool;
+    /// Whether the guard of edge `i` of state `p` lies within that of edge `j` of `q`.
+    fn within_edge(&mut self, p: usize, i: usize, q: usize, j: usize) -> bool;
 }
 
 /// Guards as BDDs.
@@ -274,6 +276,10 @@ impl LetterSets for BddSets<'_> {
     }
     fn within(&mut self, p: usize, i: usize, s: &Ref) -> bool {
         self.bdd.implies(self.aut.edges[p][i].g, *s)
+    }
+    fn within_edge(&mut self, p: usize, i: usize, q: usize, j: usize) -> bool {
+        self.bdd
+            .implies(self.aut.edges[p][i].g, self.aut.edges[q][j].g)
     }
 }
 
@@ -371,6 +377,12 @@ impl LetterSets for TableSets {
     fn within(&mut self, p: usize, i: usize, s: &Vec<u64>) -> bool {
         self.tables[p][i].iter().zip(s).all(|(x, y)| x & !y == 0)
     }
+    fn within_edge(&mut self, p: usize, i: usize, q: usize, j: usize) -> bool {
+        self.tables[p][i]
+            .iter()
+            .zip(&self.tables[q][j])
+            .all(|(x, y)| x & !y == 0)
+    }
 }
 
 /// The maximal direct simulation: `sim[p][q]` iff `q` simulates `p`.
@@ -386,34 +398,50 @@ fn simulation_over<S: LetterSets>(sets: &mut S, aut: &Aut) -> Vec<Vec<bool>> {
     let n = aut.len();
     let mut sim = vec![vec![true; n]; n];
     // Per `q` (the candidate simulator), the letters on which `q` matches an edge to
-    // `t` with marks `m`: the states compared with `q` share many targets and marks.
-    // Refuting `sim[p][q]` only changes the covers towards `p`.
-    let mut covers: FxHashMap<(usize, Marks), S::Set> = FxHashMap::default();
+    // `t` with marks `m`, kept under `t`: the states compared with `q` share many
+    // targets and marks. Refuting `sim[p][q]` only changes the covers towards `p`.
+    let mut covers: Vec<Vec<(Marks, S::Set)>> = (0..n).map(|_| Vec::new()).collect();
+    let mut touched: Vec<usize> = Vec::new();
     loop {
         let mut changed = false;
         for q in 0..n {
-            covers.clear();
+            for t in touched.drain(..) {
+                covers[t].clear();
+            }
             for p in 0..n {
                 if p == q || !sim[p][q] {
                     continue;
                 }
                 let ok = (0..aut.edges[p].len()).all(|i| {
                     let e = aut.edges[p][i];
-                    let cover = covers.entry((e.t, e.m)).or_insert_with(|| {
-                        let mut c = sets.empty();
-                        for (j, f) in aut.edges[q].iter().enumerate() {
-                            if e.m & !f.m == 0 && sim[e.t][f.t] {
-                                sets.add(&mut c, q, j);
+                    let at = match covers[e.t].iter().position(|(m, _)| *m == e.m) {
+                        Some(at) => at,
+                        None => {
+                            // A simulator with one edge needs no union.
+                            if let [f] = aut.edges[q].as_slice() {
+                                return e.m & !f.m == 0
+                                    && sim[e.t][f.t]
+                                    && sets.within_edge(p, i, q, 0);
                             }
+                            let mut c = sets.empty();
+                            for (j, f) in aut.edges[q].iter().enumerate() {
+                                if e.m & !f.m == 0 && sim[e.t][f.t] {
+                                    sets.add(&mut c, q, j);
+                                }
+                            }
+                            if covers[e.t].is_empty() {
+                                touched.push(e.t);
+                            }
+                            covers[e.t].push((e.m, c));
+                            covers[e.t].len() - 1
                         }
-                        c
-                    });
-                    sets.within(p, i, cover)
+                    };
+                    sets.within(p, i, &covers[e.t][at].1)
                 });
                 if !ok {
                     sim[p][q] = false;
                     changed = true;
-                    covers.retain(|&(t, _), _| t != p);
+                    covers[p].clear();
                 }
             }
         }
