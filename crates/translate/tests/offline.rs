@@ -222,6 +222,23 @@ fn general_english_beyond_the_development_set() {
             "go to the sofa while avoiding every door",
             "F near[sofa] & G !near[door]",
         ),
+        // A trailing `before`/`after` orders the named place next/first.
+        (
+            "go to the tv before going to the couch",
+            "F(near[tv] & F near[couch])",
+        ),
+        (
+            "go to the tv before the couch and then go to the door",
+            "F(near[tv] & F(near[couch] & F near[door]))",
+        ),
+        (
+            "go to the tv after the couch",
+            "F(near[couch] & F near[tv])",
+        ),
+        (
+            "put the cup on the table before going to the couch",
+            "F(near[cup] & F(pick[cup] & F(near[table] & F(release[cup, table] & F near[couch]))))",
+        ),
         // Passing through a place is being near it.
         (
             "go to the kitchen, then the bedroom, but never go through the hallway",
@@ -276,6 +293,14 @@ fn ambiguous_or_unbounded_phrasings_are_refused_with_the_span() {
             "put the can from the table in the fridge",
         ),
         ("visit every chair", "every chair"),
+        (
+            "go to the couch, then the tv before the couch",
+            "before the couch",
+        ),
+        (
+            "put the cup on the table before the plate",
+            "before the plate",
+        ),
         ("bring each cup to the sink", "each cup to the sink"),
     ] {
         match OfflineTranslator::new().translate(text) {

@@ -698,7 +698,7 @@ impl<'a> Parser<'a> {
                 self.relocate_last(p);
             } else {
                 self.pos = save;
-                self.after_phrase_final()?;
+                self.order_phrase_final()?;
             }
         }
         Ok(())
@@ -824,10 +824,12 @@ impl<'a> Parser<'a> {
         Ok(true)
     }
 
-    /// "go to the garage after going to the kitchen", "... after the kitchen is visited":
-    /// the named place comes first.
-    fn after_phrase_final(&mut self) -> Result<()> {
+    /// "go to the garage after going to the kitchen", "... after the kitchen (is
+    /// visited)": the named place comes first; "go to the garage before the kitchen",
+    /// "... before visiting the kitchen": it comes next.
+    fn order_phrase_final(&mut self) -> Result<()> {
         let start = self.pos;
+        let before = self.word(0) == "before";
         let verb = self.eat_any(&[
             &["after", "going", "to"],
             &["after", "visiting"],
@@ -838,35 +840,47 @@ impl<'a> Parser<'a> {
             &["after", "you", "have", "been", "to"],
             &["once", "you", "have", "been", "to"],
             &["once", "you", "have", "visited"],
+            &["before", "going", "to"],
+            &["before", "visiting"],
+            &["before", "reaching"],
+            &["before", "you", "visit"],
+            &["before", "you", "go", "to"],
+            &["before", "heading", "to"],
         ]);
-        let passive = !verb && self.at(&["after", "the"]);
-        if !verb && !passive {
+        let bare = !verb && (self.at(&["after", "the"]) || self.at(&["before", "the"]));
+        if !verb && !bare {
             return Ok(());
         }
+        let word = if before { "before" } else { "after" };
         if self.clause_modal {
             return self.refuse(
                 start,
-                "a rule (you have to do Y after X) is a reaction, not one task",
+                format!("a rule (you have to do Y {word} X) is a reaction, not one task"),
             );
         }
-        if passive {
+        if bare {
             self.pos += 1;
         }
         let np = self.np(TOP)?;
-        if passive
-            && !self.eat_any(&[
-                &["is", "visited"],
-                &["has", "been", "visited"],
-                &["is", "reached"],
-                &["has", "been", "reached"],
-            ])
+        let passive = self.eat_any(&[
+            &["is", "visited"],
+            &["has", "been", "visited"],
+            &["is", "reached"],
+            &["has", "been", "reached"],
+        ]);
+        // A bare place ("before the couch") only orders visits: "put the cup on the table
+        // before the plate" leaves unsaid what to do with the plate.
+        let ends = self.done() || matches!(self.word(0), "," | "and" | "then" | "but");
+        // "before X is visited" reads as a rule about X ("you can visit Y before X is
+        // visited but ..."), not as a step.
+        if (bare && !passive && (!ends || self.frame != Some(Frame::Visit))) || (before && passive)
         {
-            return self.refuse(start, "cannot map this `after` phrase");
+            return self.refuse(start, format!("cannot map this `{word}` phrase"));
         }
         if self.list_follows() {
-            return self.refuse(start, "`after` several places: say their order");
+            return self.refuse(start, format!("`{word}` several places: say their order"));
         }
-        let first = self.single_entity(start, np)?;
+        let other = self.single_entity(start, np)?;
         let new = self
             .cursor
             .saturating_sub(1)
@@ -874,22 +888,40 @@ impl<'a> Parser<'a> {
         let holds = |g: &Group| {
             let mut v = Vec::new();
             collect_visits(&g.items, &mut v);
-            v.contains(&first)
+            v.contains(&other)
         };
-        if self.groups[..new].iter().any(holds) {
+        // Where the place must be, where it must not be, and where it goes if absent.
+        let len = self.groups.len();
+        let next = (new + 1).min(len);
+        let (wanted, contradicting, at) = if before {
+            (next..len, 0..next, next)
+        } else {
+            (0..new, new..len, new)
+        };
+        if self.groups[wanted].iter().any(holds) {
             return Ok(());
         }
-        if self.groups[new..].iter().any(holds) {
-            return self.refuse(start, "the order of the steps contradicts this `after`");
+        if self.groups[contradicting].iter().any(holds) {
+            return self.refuse(
+                start,
+                format!("the order of the steps contradicts this `{word}`"),
+            );
         }
         self.groups.insert(
-            new,
+            at,
             Group {
-                items: vec![visit(first)],
+                items: vec![visit(other)],
             },
         );
         self.cursor = new + 2;
-        self.note(start, "visited before");
+        self.note(
+            start,
+            if before {
+                "visited next"
+            } else {
+                "visited before"
+            },
+        );
         Ok(())
     }
 
