@@ -1314,6 +1314,16 @@ impl<'a> Parser<'a> {
             let verb = self.toks[self.pos - 1].text.clone();
             return self.deliver_clause(ctx, &verb);
         }
+        // "return the cup to the shelf" (but "return to/back/home" is a visit).
+        if self.at(&["return"])
+            && matches!(
+                self.word(1),
+                "the" | "a" | "an" | "my" | "your" | "it" | "this" | "that" | "them"
+            )
+        {
+            self.pos += 1;
+            return self.deliver_clause(ctx, "return");
+        }
         // "go to A and then to B": the elided verb keeps its preposition.
         if self.frame == Some(Frame::Visit) && self.at(&["to"]) {
             self.pos += 1;
@@ -2553,10 +2563,9 @@ impl<'a> Parser<'a> {
             &["come", "back", "to"],
             &["get", "back", "to"],
             &["head", "back", "to"],
+            &["walk", "back", "to"],
+            &["return", "back", "to"],
             &["return", "to"],
-            &["go", "over", "to"],
-            &["head", "over", "to"],
-            &["walk", "over", "to"],
             &["head", "to"],
             &["head", "towards"],
             &["head", "toward"],
