@@ -235,6 +235,12 @@ fn general_english_beyond_the_development_set() {
             "go to the tv after the couch",
             "F(near[couch] & F near[tv])",
         ),
+        // `return X to Y` carries X; `return (back) to Y` goes there.
+        (
+            "return the cup to the shelf",
+            "F(near[cup] & F(pick[cup] & F(near[shelf] & F release[cup, shelf])))",
+        ),
+        ("return back to the sofa", "F near[sofa]"),
         (
             "put the cup on the table before going to the couch",
             "F(near[cup] & F(pick[cup] & F(near[table] & F(release[cup, table] & F near[couch]))))",
