@@ -248,6 +248,9 @@ pub(crate) fn tarjan(adj: &[Vec<usize>]) -> Vec<usize> {
 /// tables (4096 letters, 64 words a guard).
 const TABLE_ATOMS: u32 = 12;
 
+/// Fewest states for which [`direct_simulation`] builds the truth tables.
+const TABLE_STATES: usize = 32;
+
 /// Sets of letters as the simulation needs them: unions of edge guards and inclusion.
 trait LetterSets {
     type Set;
@@ -314,14 +317,23 @@ impl TableSets {
             return None;
         }
         let words = (1usize << atoms).div_ceil(64);
-        // Letters (over at least 6 atoms, the unused ones free) with atom `v` true.
-        let masks: Vec<Vec<u64>> = (0..atoms)
+        // Letters (over at least 6 atoms, the unused ones free) with atom `v` true:
+        // inside a word the patterns `0xaaaa…`, `0xcccc…`, …; above, whole words.
+        const IN_WORD: [u64; 6] = [
+            0xaaaa_aaaa_aaaa_aaaa,
+            0xcccc_cccc_cccc_cccc,
+            0xf0f0_f0f0_f0f0_f0f0,
+            0xff00_ff00_ff00_ff00,
+            0xffff_0000_ffff_0000,
+            0xffff_ffff_0000_0000,
+        ];
+        let masks: Vec<Vec<u64>> = (0..atoms as usize)
             .map(|v| {
                 (0..words)
-                    .map(|w| {
-                        (0..64).fold(0u64, |acc, b| {
-                            acc | u64::from((w * 64 + b) >> v & 1 == 1) << b
-                        })
+                    .map(|w| match IN_WORD.get(v) {
+                        Some(&m) => m,
+                        None if w >> (v - 6) & 1 == 1 => u64::MAX,
+                        None => 0,
                     })
                     .collect()
             })
@@ -387,7 +399,13 @@ impl LetterSets for TableSets {
 
 /// The maximal direct simulation: `sim[p][q]` iff `q` simulates `p`.
 fn direct_simulation(bdd: &mut Bdd, aut: &Aut) -> Vec<Vec<bool>> {
-    match TableSets::new(bdd, aut) {
+    // The tables pay for building them on automata with many pairs of states.
+    let tables = if aut.len() >= TABLE_STATES {
+        TableSets::new(bdd, aut)
+    } else {
+        None
+    };
+    match tables {
         Some(mut tables) => simulation_over(&mut tables, aut),
         None => simulation_over(&mut BddSets { bdd, aut }, aut),
     }
@@ -1173,8 +1191,8 @@ mod tests {
         }
     }
 
-    /// Random automata over 3 atoms: the truth-table and BDD readings of the guards
-    /// give the same simulation relation.
+    /// Random automata over 3 or 8 atoms: the truth-table and BDD readings of the
+    /// guards give the same simulation relation.
     #[test]
     fn simulation_over_tables_and_bdds_agree() {
         let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -1184,22 +1202,25 @@ mod tests {
             seed ^= seed << 17;
             seed
         };
-        for _ in 0..64 {
+        for round in 0..128 {
+            let atoms: u32 = if round % 2 == 0 { 3 } else { 8 };
             let mut bdd = Bdd::new();
             let n = 2 + (next() % 5) as usize;
             let edges: Vec<Vec<AEdge>> = (0..n)
                 .map(|_| {
                     (0..1 + next() % 4)
                         .filter_map(|_| {
-                            let table = next() & 0xff;
+                            // A union of up to three random cubes.
                             let mut g = FALSE;
-                            for l in 0..8u32 {
-                                if table >> l & 1 == 1 {
-                                    let lits: Vec<(u32, bool)> =
-                                        (0..3).map(|v| (v, l >> v & 1 == 1)).collect();
-                                    let c = bdd.cube(&lits);
-                                    g = bdd.or(g, c);
-                                }
+                            for _ in 0..1 + next() % 3 {
+                                let lits: Vec<(u32, bool)> = (0..atoms)
+                                    .filter_map(|v| match next() % 3 {
+                                        0 => None,
+                                        r => Some((v, r == 1)),
+                                    })
+                                    .collect();
+                                let c = bdd.cube(&lits);
+                                g = bdd.or(g, c);
                             }
                             (g != FALSE).then(|| edge(g, next() & 0b11, next() as usize % n))
                         })
@@ -1211,7 +1232,15 @@ mod tests {
                 edges,
                 origin: (0..n).map(|q| vec![q]).collect(),
             };
-            let mut tables = TableSets::new(&bdd, &aut).expect("3 atoms");
+            let mut tables = TableSets::new(&bdd, &aut).expect("at most 8 atoms");
+            for (q, es) in aut.edges.iter().enumerate() {
+                for (i, e) in es.iter().enumerate() {
+                    for l in 0..1usize << atoms {
+                        let bit = tables.tables[q][i][l / 64] >> (l % 64) & 1 == 1;
+                        assert_eq!(bit, bdd.eval(e.g, |v| l >> v & 1 == 1), "letter {l}");
+                    }
+                }
+            }
             let by_tables = simulation_over(&mut tables, &aut);
             let by_bdds = simulation_over(
                 &mut BddSets {
