@@ -561,19 +561,26 @@ mod tests {
         assert_eq!(b.or(x, nx), TRUE);
     }
 
+    /// The function over 4 variables whose truth table is `table` (bit `m`: the
+    /// assignment with variable `v` true iff bit `v` of `m` is set).
+    fn from_table(b: &mut Bdd, table: u32) -> Ref {
+        let mut f = FALSE;
+        for m in all_assignments(4) {
+            if table >> m & 1 == 1 {
+                let lits: Vec<Lit> = (0..4).map(|v| (v, m >> v & 1 == 1)).collect();
+                let c = b.cube(&lits);
+                f = b.or(f, c);
+            }
+        }
+        f
+    }
+
     #[test]
     fn isop_covers_exactly_and_is_irredundant() {
         // Random functions over 4 variables given as truth tables.
         for table in [0x6996u32, 0x8001, 0xfffe, 0x0f0f, 0x1234, 0xe8e8, 0x7ff7] {
             let mut b = Bdd::new();
-            let mut f = FALSE;
-            for m in all_assignments(4) {
-                if table >> m & 1 == 1 {
-                    let lits: Vec<Lit> = (0..4).map(|v| (v, m >> v & 1 == 1)).collect();
-                    let c = b.cube(&lits);
-                    f = b.or(f, c);
-                }
-            }
+            let f = from_table(&mut b, table);
             let cubes = b.isop(f);
             let mut cover = FALSE;
             for c in &cubes {
@@ -603,17 +610,7 @@ mod tests {
         let mut b = Bdd::new();
         let fs: Vec<Ref> = tables
             .iter()
-            .map(|&table| {
-                let mut f = FALSE;
-                for m in all_assignments(4) {
-                    if table >> m & 1 == 1 {
-                        let lits: Vec<Lit> = (0..4).map(|v| (v, m >> v & 1 == 1)).collect();
-                        let c = b.cube(&lits);
-                        f = b.or(f, c);
-                    }
-                }
-                f
-            })
+            .map(|&table| from_table(&mut b, table))
             .collect();
         for (i, &f) in fs.iter().enumerate() {
             for (j, &g) in fs.iter().enumerate() {
