@@ -35,6 +35,14 @@ use std::rc::Rc;
 /// A list of `(guard, successor)` pairs sorted by successor, successors distinct.
 pub(crate) type Split = Rc<Vec<(Ref, Ref)>>;
 
+/// A list of cubes (the prime implicants of a function) stored in the expander: the
+/// cube descriptors `prime_cubes[start..end]`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Primes {
+    start: u32,
+    end: u32,
+}
+
 /// An empty entry of a dense per-node memo.
 const NO_MEMO: Ref = Ref::MAX;
 
@@ -62,7 +70,10 @@ pub(crate) struct Expander {
     lasso_memo: Vec<Ref>,
     split_memo: FxHashMap<(Ref, u32), Split>,
     reach_memo: FxHashMap<(Ref, Ref, u32), Ref>,
-    primes_memo: FxHashMap<Ref, Rc<Vec<Vec<Lit>>>>,
+    primes_memo: FxHashMap<Ref, Primes>,
+    /// The cubes of the prime lists, as ranges of `prime_lits`.
+    prime_cubes: Vec<(usize, usize)>,
+    prime_lits: Vec<Lit>,
     /// Syntactic implication between leaves (built on first use).
     implied_by: Option<Vec<Vec<bool>>>,
 }
@@ -127,6 +138,8 @@ impl Expander {
             reach_memo: FxHashMap::default(),
             implied_by: None,
             primes_memo: FxHashMap::default(),
+            prime_cubes: Vec::new(),
+            prime_lits: Vec::new(),
         }
     }
 
@@ -541,33 +554,54 @@ impl Expander {
 
     /// The prime implicants of a monotone (positive) function, memoised: for
     /// `f = !x & f0 | x & f1` (so `f0 <= f1`), the primes of `f0` and `x & p` for each
-    /// prime `p` of `f1` that does not imply `f0`.
-    pub(crate) fn monotone_primes(&mut self, f: Ref) -> Rc<Vec<Vec<Lit>>> {
-        match f {
-            FALSE => return Rc::new(Vec::new()),
-            TRUE => return Rc::new(vec![Vec::new()]),
-            _ => {}
+    /// prime `p` of `f1` that does not imply `f0`. Read them with
+    /// [`Expander::primes`].
+    pub(crate) fn monotone_primes(&mut self, f: Ref) -> Primes {
+        if let Some(&r) = self.primes_memo.get(&f) {
+            return r;
         }
-        if let Some(r) = self.primes_memo.get(&f) {
-            return Rc::clone(r);
-        }
-        let var = self.bdd.var(f).expect("invariant: non-terminal");
-        let (f0, f1) = (self.bdd.lo(f), self.bdd.hi(f));
-        let p0 = self.monotone_primes(f0);
-        let p1 = self.monotone_primes(f1);
-        let mut out: Vec<Vec<Lit>> = p0.as_ref().clone();
-        for p in p1.iter() {
-            let implies_f0 = self.bdd.eval(f0, |v| p.iter().any(|&(w, _)| w == v));
-            if !implies_f0 {
-                let mut c = Vec::with_capacity(p.len() + 1);
-                c.push((var, true));
-                c.extend_from_slice(p);
-                out.push(c);
+        let start = match f {
+            FALSE => self.prime_cubes.len(),
+            TRUE => {
+                let at = self.prime_lits.len();
+                self.prime_cubes.push((at, at));
+                self.prime_cubes.len() - 1
             }
-        }
-        let r = Rc::new(out);
-        self.primes_memo.insert(f, Rc::clone(&r));
+            _ => {
+                let var = self.bdd.var(f).expect("invariant: non-terminal");
+                let (f0, f1) = (self.bdd.lo(f), self.bdd.hi(f));
+                let p0 = self.monotone_primes(f0);
+                let p1 = self.monotone_primes(f1);
+                let start = self.prime_cubes.len();
+                self.prime_cubes
+                    .extend_from_within(p0.start as usize..p0.end as usize);
+                for i in p1.start as usize..p1.end as usize {
+                    let (s, e) = self.prime_cubes[i];
+                    let p = &self.prime_lits[s..e];
+                    if !self.bdd.eval(f0, |v| p.iter().any(|&(w, _)| w == v)) {
+                        let at = self.prime_lits.len();
+                        self.prime_lits.push((var, true));
+                        self.prime_lits.extend_from_within(s..e);
+                        self.prime_cubes.push((at, self.prime_lits.len()));
+                    }
+                }
+                start
+            }
+        };
+        let r = Primes {
+            start: u32::try_from(start).expect("invariant: fewer than 2^32 prime cubes"),
+            end: u32::try_from(self.prime_cubes.len())
+                .expect("invariant: fewer than 2^32 prime cubes"),
+        };
+        self.primes_memo.insert(f, r);
         r
+    }
+
+    /// The cubes of a list returned by [`Expander::monotone_primes`].
+    pub(crate) fn primes(&self, p: Primes) -> impl Iterator<Item = &[Lit]> + '_ {
+        self.prime_cubes[p.start as usize..p.end as usize]
+            .iter()
+            .map(|&(s, e)| &self.prime_lits[s..e])
     }
 
     /// Drops the split memo (it can grow large on wide automata).

@@ -148,21 +148,31 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
         for (q, &r) in rank.iter().enumerate() {
             by_rank[r] = q;
         }
-        let mut sorted: Vec<(usize, GuardRange)> = Vec::new();
+        // Per state, `rank of target << 32 | edge index`, sorted: transitions by target.
+        let mut sorted: Vec<u64> = Vec::new();
         let states: Vec<TaskState> = by_rank
             .iter()
             .map(|&q| {
+                let es = &ranges[q];
                 sorted.clear();
-                sorted.extend(ranges[q].iter().map(|&(g, t)| (rank[t], g)));
-                sorted.sort_unstable_by_key(|e| e.0);
+                sorted.extend(
+                    es.iter()
+                        .enumerate()
+                        .map(|(i, &(_, t))| u64::from(id32(rank[t])) << 32 | u64::from(id32(i))),
+                );
+                sorted.sort_unstable();
                 TaskState {
                     accepting: min.accepting[q],
                     residual: std::mem::take(&mut residuals[q]),
                     transitions: sorted
                         .iter()
-                        .map(|&(target, g)| Transition {
-                            target,
-                            guard: frozen.guard(g),
+                        .map(|&key| {
+                            #[allow(clippy::cast_possible_truncation, reason = "packed halves")]
+                            let (target, i) = ((key >> 32) as usize, key as u32 as usize);
+                            Transition {
+                                target,
+                                guard: frozen.guard(es[i].0),
+                            }
                         })
                         .collect(),
                 }
@@ -677,25 +687,31 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
     for q in (0..n).rev() {
         rep[class[q]] = q;
     }
-    let mut sig_edges: Vec<Vec<(usize, Gd)>> = vec![Vec::new(); n];
-    for &q in &rep {
-        let mut sig: Vec<(usize, Gd)> = raw.edges[q].iter().map(|&(g, t)| (class[t], g)).collect();
-        sig.sort_unstable_by_key(|e| e.0);
-        let mut merged: Vec<(usize, Gd)> = Vec::with_capacity(sig.len());
-        for (c, g) in sig {
-            match merged.last_mut() {
-                Some(last) if last.0 == c => last.1 = raw.lits.or(&mut exp.bdd, last.1, g),
-                _ => merged.push((c, g)),
+    // The edges of each class (those of its representative), merged per target class.
+    let mut sig_edges: Vec<Vec<(usize, Gd)>> = Vec::with_capacity(count);
+    // Per target class: the class whose edges are being merged, and the edge's position.
+    let mut slot: Vec<(usize, usize)> = vec![(usize::MAX, 0); count];
+    for (c, &q) in rep.iter().enumerate() {
+        let mut merged: Vec<(usize, Gd)> = Vec::with_capacity(raw.edges[q].len());
+        for &(g, t) in &raw.edges[q] {
+            let tc = class[t];
+            if slot[tc].0 == c {
+                let k = slot[tc].1;
+                merged[k].1 = raw.lits.or(&mut exp.bdd, merged[k].1, g);
+            } else {
+                slot[tc] = (c, merged.len());
+                merged.push((tc, g));
             }
         }
-        sig_edges[q] = merged;
+        sig_edges.push(merged);
     }
-    // Number classes breadth-first from the initial state's class, the dead class
-    // (the rejecting sink, from which no accepting class is reachable) last.
+    // Number classes breadth-first from the initial state's class (the targets of a
+    // class in increasing class number), the dead class (the rejecting sink, from
+    // which no accepting class is reachable) last.
     let mut alive = vec![false; count];
     let mut preds = vec![Vec::new(); count];
-    for c in 0..count {
-        for &(t, _) in &sig_edges[rep[c]] {
+    for (c, es) in sig_edges.iter().enumerate() {
+        for &(t, _) in es {
             preds[t].push(c);
         }
     }
@@ -717,18 +733,26 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
     order[class[0]] = 0;
     let mut seq = Vec::with_capacity(count);
     let mut dead = None;
+    let mut fresh: Vec<usize> = Vec::new();
     while let Some(c) = queue.pop_front() {
         seq.push(c);
-        for &(t, _) in &sig_edges[rep[c]] {
+        fresh.clear();
+        for &(t, _) in &sig_edges[c] {
             if order[t] == usize::MAX {
                 if !alive[t] && t != class[0] {
                     dead = Some(t);
                     continue;
                 }
-                order[t] = assigned;
-                assigned += 1;
-                queue.push_back(t);
+                // Numbered below, once the new targets are sorted.
+                order[t] = 0;
+                fresh.push(t);
             }
+        }
+        fresh.sort_unstable();
+        for &t in &fresh {
+            order[t] = assigned;
+            assigned += 1;
+            queue.push_back(t);
         }
     }
     if let Some(d) = dead {
@@ -749,10 +773,8 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
         let q = rep[c];
         m.residual.push(raw.residual[q]);
         m.accepting.push(raw.accepting[q]);
-        let mut edges: Vec<(Gd, usize)> =
-            sig_edges[q].iter().map(|&(t, g)| (g, order[t])).collect();
-        edges.sort_unstable_by_key(|e| e.1);
-        m.edges.push(edges);
+        m.edges
+            .push(sig_edges[c].iter().map(|&(t, g)| (g, order[t])).collect());
     }
     m
 }

@@ -721,7 +721,7 @@ fn capped_tableau(
                     continue;
                 }
                 let primes = exp.monotone_primes(rest);
-                for p in primes.iter() {
+                for p in exp.primes(primes) {
                     transition(ag, p);
                 }
             }
