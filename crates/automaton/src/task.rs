@@ -569,23 +569,39 @@ impl PathWalker {
     fn walk(&mut self, exp: &mut Expander, out: &mut GuardArena, t: Ref) -> bool {
         match exp.bdd.var(t) {
             Some(v) if v < self.n_atoms => {
-                let (lo, hi) = (exp.bdd.lo(t), exp.bdd.hi(t));
-                self.branch(v, false);
-                let ok = self.walk(exp, out, lo);
-                self.unbranch(v);
-                if !ok {
-                    return false;
+                for (child, value) in [(exp.bdd.lo(t), false), (exp.bdd.hi(t), true)] {
+                    if self.known_repeated(exp, child) {
+                        // One more path to a target whose guard is recomputed anyway.
+                        if self.budget == 0 {
+                            return false;
+                        }
+                        self.budget -= 1;
+                        continue;
+                    }
+                    self.branch(v, value);
+                    let ok = self.walk(exp, out, child);
+                    self.unbranch(v);
+                    if !ok {
+                        return false;
+                    }
                 }
-                self.branch(v, true);
-                let ok = self.walk(exp, out, hi);
-                self.unbranch(v);
-                ok
+                true
             }
             _ => {
                 let acc = exp.lasso_guard(t);
                 self.bit(exp, out, acc, t, false)
             }
         }
+    }
+
+    /// Whether `t` is a successor (below the atom levels) whose accept bit is the same
+    /// on every letter and which this walk already reached by more than one path.
+    fn known_repeated(&mut self, exp: &mut Expander, t: Ref) -> bool {
+        if exp.bdd.var(t).is_some_and(|v| v < self.n_atoms) {
+            return false;
+        }
+        let acc = exp.lasso_guard(t);
+        acc <= TRUE && self.seen[t as usize][usize::from(acc == TRUE)] == self.walk << 1 | 1
     }
 
     /// Resolves the accept bit of successor `succ` on the current path.
@@ -837,6 +853,10 @@ pub(crate) fn hopcroft(
     let mut groups: Vec<(usize, usize)> = Vec::new();
     let mut sizes: Vec<(usize, usize)> = Vec::new();
     while let Some(s) = waiting.pop() {
+        if members.len() == n {
+            // Every block is a single state: nothing is left to split.
+            break;
+        }
         in_waiting[s] = false;
         splitter.clear();
         splitter.extend_from_slice(&members[s]);
