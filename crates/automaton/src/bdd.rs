@@ -96,6 +96,15 @@ impl OpCache {
     }
 }
 
+/// The working memory of one ISOP computation: cubes as ranges of `lits`, and the
+/// memo from `(lower, upper)` to the cover and the range of its cubes.
+#[derive(Debug, Default)]
+struct IsopScratch {
+    lits: Vec<Lit>,
+    cubes: Vec<(usize, usize)>,
+    memo: FxHashMap<(Ref, Ref), (Ref, usize, usize)>,
+}
+
 /// One literal of a cube: variable index and polarity.
 pub(crate) type Lit = (u32, bool);
 
@@ -421,13 +430,16 @@ impl Bdd {
         if let Some(cube) = self.as_cube(f) {
             return vec![cube];
         }
-        let mut memo = FxHashMap::default();
-        let (_, cubes) = self.isop_rec(f, f, &mut memo);
-        let mut cubes: Vec<Vec<Lit>> = cubes;
-        for c in &mut cubes {
-            c.sort_unstable();
-        }
-        cubes
+        let mut scratch = IsopScratch::default();
+        let (_, start, end) = self.isop_rec(f, f, &mut scratch);
+        scratch.cubes[start..end]
+            .iter()
+            .map(|&(s, e)| {
+                let mut c = scratch.lits[s..e].to_vec();
+                c.sort_unstable();
+                c
+            })
+            .collect()
     }
 
     /// The literals of `f` if it is a single cube (every node has a false child).
@@ -453,22 +465,23 @@ impl Bdd {
 
     /// ISOP of an incompletely specified function with on-set `lower` and
     /// on-set-plus-don't-care `upper` (`lower` implies `upper`). Returns the BDD of the
-    /// cover and its cubes.
-    #[allow(clippy::type_complexity, reason = "memo of (bdd, cubes) pairs")]
+    /// cover and its cubes, `scratch.cubes[start..end]`.
     fn isop_rec(
         &mut self,
         lower: Ref,
         upper: Ref,
-        memo: &mut FxHashMap<(Ref, Ref), (Ref, Vec<Vec<Lit>>)>,
-    ) -> (Ref, Vec<Vec<Lit>>) {
+        scratch: &mut IsopScratch,
+    ) -> (Ref, usize, usize) {
         if lower == FALSE {
-            return (FALSE, Vec::new());
+            return (FALSE, 0, 0);
         }
         if upper == TRUE {
-            return (TRUE, vec![Vec::new()]);
+            let at = scratch.lits.len();
+            scratch.cubes.push((at, at));
+            return (TRUE, scratch.cubes.len() - 1, scratch.cubes.len());
         }
-        if let Some(r) = memo.get(&(lower, upper)) {
-            return r.clone();
+        if let Some(&r) = scratch.memo.get(&(lower, upper)) {
+            return r;
         }
         let var = self.level(lower).min(self.level(upper));
         let (l0, l1) = self.cofactors(lower, var);
@@ -476,10 +489,10 @@ impl Bdd {
         // Part that needs !var: on-set of the low cofactor not coverable by the high one.
         let nu1 = self.not(u1);
         let lo_only = self.and(l0, nu1);
-        let (c0, cubes0) = self.isop_rec(lo_only, u0, memo);
+        let (c0, s0, e0) = self.isop_rec(lo_only, u0, scratch);
         let nu0 = self.not(u0);
         let hi_only = self.and(l1, nu0);
-        let (c1, cubes1) = self.isop_rec(hi_only, u1, memo);
+        let (c1, s1, e1) = self.isop_rec(hi_only, u1, scratch);
         // Remaining on-set, covered by cubes without this variable.
         let nc0 = self.not(c0);
         let rest0 = self.and(l0, nc0);
@@ -487,22 +500,25 @@ impl Bdd {
         let rest1 = self.and(l1, nc1);
         let rest = self.or(rest0, rest1);
         let both = self.and(u0, u1);
-        let (cs, cubes_s) = self.isop_rec(rest, both, memo);
+        let (cs, ss, es) = self.isop_rec(rest, both, scratch);
         // `!x & c0 | x & c1`: `c0` and `c1` lie below `var`.
         let t = self.mk(var, c0, c1);
         let cover = self.or(t, cs);
-        let mut cubes = Vec::with_capacity(cubes0.len() + cubes1.len() + cubes_s.len());
-        for mut c in cubes0 {
-            c.push((var, false));
-            cubes.push(c);
+        // The cubes of the low part with `!var`, of the high part with `var`, then the
+        // rest unchanged.
+        let start = scratch.cubes.len();
+        for (range, pos) in [(s0..e0, false), (s1..e1, true)] {
+            for i in range {
+                let (s, e) = scratch.cubes[i];
+                let at = scratch.lits.len();
+                scratch.lits.extend_from_within(s..e);
+                scratch.lits.push((var, pos));
+                scratch.cubes.push((at, scratch.lits.len()));
+            }
         }
-        for mut c in cubes1 {
-            c.push((var, true));
-            cubes.push(c);
-        }
-        cubes.extend(cubes_s);
-        let result = (cover, cubes);
-        memo.insert((lower, upper), result.clone());
+        scratch.cubes.extend_from_within(ss..es);
+        let result = (cover, start, scratch.cubes.len());
+        scratch.memo.insert((lower, upper), result);
         result
     }
 
