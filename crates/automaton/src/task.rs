@@ -123,12 +123,14 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
         let min = minimize(&mut exp, &mut raw);
         let name = |i: u32| atoms[i as usize].to_string();
         let mut arena = std::mem::take(&mut raw.lits);
-        let ranges: Vec<Vec<(GuardRange, usize)>> = min
+        // Each list is freed as soon as it is converted, so that the next ones reuse
+        // its memory (here and below).
+        let mut ranges: Vec<Vec<(GuardRange, usize)>> = min
             .edges
-            .iter()
+            .into_iter()
             .map(|es| {
-                es.iter()
-                    .map(|&(g, t)| (arena.range(&mut exp.bdd, g), t))
+                es.into_iter()
+                    .map(|(t, g)| (arena.range(&mut exp.bdd, g), t))
                     .collect()
             })
             .collect();
@@ -153,7 +155,7 @@ impl<A: Clone + Ord + Display> TaskAutomaton<A> {
         let states: Vec<TaskState> = by_rank
             .iter()
             .map(|&q| {
-                let es = &ranges[q];
+                let es = std::mem::take(&mut ranges[q]);
                 sorted.clear();
                 sorted.extend(
                     es.iter()
@@ -681,7 +683,8 @@ struct Minimal {
     dead: Option<usize>,
     residual: Vec<Ref>,
     accepting: Vec<bool>,
-    edges: Vec<Vec<(Gd, usize)>>,
+    /// Per state, `(target, guard)`.
+    edges: Vec<Vec<(usize, Gd)>>,
 }
 
 /// Hopcroft partition refinement over symbolic letters, then the quotient numbered
@@ -721,6 +724,8 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
         }
         sig_edges.push(merged);
     }
+    // The raw edges are no longer needed: free them for what is built next.
+    raw.edges = Vec::new();
     // Number classes breadth-first from the initial state's class (the targets of a
     // class in increasing class number), the dead class (the rejecting sink, from
     // which no accepting class is reachable) last.
@@ -789,8 +794,11 @@ fn minimize(exp: &mut Expander, raw: &mut Raw) -> Minimal {
         let q = rep[c];
         m.residual.push(raw.residual[q]);
         m.accepting.push(raw.accepting[q]);
-        m.edges
-            .push(sig_edges[c].iter().map(|&(t, g)| (g, order[t])).collect());
+        let mut es = std::mem::take(&mut sig_edges[c]);
+        for e in &mut es {
+            e.0 = order[e.0];
+        }
+        m.edges.push(es);
     }
     m
 }
