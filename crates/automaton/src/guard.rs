@@ -181,7 +181,7 @@ impl GuardArena {
         self.push_cube(lits.iter().copied());
         let end = self.begin();
         let len = u32::try_from(lits.len()).expect("invariant: short cube");
-        Gd::Cube(end - len, len)
+        Gd::cube(end - len, len)
     }
 
     /// The encoded literals of a cube guard.
@@ -193,16 +193,16 @@ impl GuardArena {
     pub(crate) fn of_bdd(&mut self, bdd: &Bdd, f: Ref) -> Gd {
         match bdd.as_cube(f) {
             Some(cube) => self.cube(&cube),
-            None => Gd::Bdd(f),
+            None => Gd::bdd(f),
         }
     }
 
     /// The BDD of a guard.
     pub(crate) fn to_bdd(&self, bdd: &mut Bdd, g: Gd) -> Ref {
-        match g {
-            Gd::Cube(s, l) => {
+        match g.as_bdd() {
+            None => {
                 let mut r = crate::bdd::TRUE;
-                for &w in self.get(s, l).iter().rev() {
+                for &w in self.get(g.0, g.1).iter().rev() {
                     let (v, pos) = decode(w);
                     r = if pos {
                         bdd.node_with(v, crate::bdd::FALSE, r)
@@ -212,7 +212,7 @@ impl GuardArena {
                 }
                 r
             }
-            Gd::Bdd(r) => r,
+            Some(r) => r,
         }
     }
 
@@ -226,20 +226,20 @@ impl GuardArena {
 
     /// A total order on guards, `Equal` iff they denote the same letters.
     pub(crate) fn cmp(&self, a: Gd, b: Gd) -> Ordering {
-        match (a, b) {
-            (Gd::Cube(s1, l1), Gd::Cube(s2, l2)) => self.get(s1, l1).cmp(self.get(s2, l2)),
-            (Gd::Cube(..), Gd::Bdd(_)) => Ordering::Less,
-            (Gd::Bdd(_), Gd::Cube(..)) => Ordering::Greater,
-            (Gd::Bdd(x), Gd::Bdd(y)) => x.cmp(&y),
+        match (a.as_bdd(), b.as_bdd()) {
+            (None, None) => self.get(a.0, a.1).cmp(self.get(b.0, b.1)),
+            (None, Some(_)) => Ordering::Less,
+            (Some(_), None) => Ordering::Greater,
+            (Some(x), Some(y)) => x.cmp(&y),
         }
     }
 
     /// The public form of a guard: a cube is already stored (its length word precedes
     /// it); a BDD is appended as its irredundant sum-of-products.
     pub(crate) fn range(&mut self, bdd: &mut Bdd, g: Gd) -> GuardRange {
-        match g {
-            Gd::Cube(s, l) => GuardRange(s - 1, s + l),
-            Gd::Bdd(r) => self.bdd(bdd, r),
+        match g.as_bdd() {
+            None => GuardRange(g.0 - 1, g.0 + g.1),
+            Some(r) => self.bdd(bdd, r),
         }
     }
 
@@ -433,13 +433,32 @@ impl Guard {
 /// A guard under construction, canonical like a BDD but cheap for the common case of a
 /// single cube: either a cube (a range of a literal arena, literals in variable order)
 /// or a BDD that is not a cube. Equal letter sets have equal representations, so two
-/// `Gd`s denote the same guard iff [`gd_cmp`] says `Equal`. Never `false`.
+/// `Gd`s denote the same guard iff [`GuardArena::cmp`] says `Equal`. Never `false`.
+/// Two words (automata have hundreds of thousands of them): `(start, len)` of a cube,
+/// whose encoded literals are `arena.data[start..start + len]` (preceded by the length
+/// word), or `(f, BDD)` for a BDD `f` with at least two cubes in every cover.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Gd {
-    /// Encoded literals `arena.data[start..start + len]` (preceded by the length word).
-    Cube(u32, u32),
-    /// A BDD with at least two cubes in every cover.
-    Bdd(Ref),
+pub(crate) struct Gd(u32, u32);
+
+/// The second word of a [`Gd`] that is a BDD (no cube is that long).
+const BDD: u32 = u32::MAX;
+
+impl Gd {
+    /// The cube guard of `arena.data[start..start + len]`.
+    pub(crate) fn cube(start: u32, len: u32) -> Self {
+        debug_assert!(len < BDD);
+        Self(start, len)
+    }
+
+    /// The guard of a BDD that is not a cube.
+    pub(crate) fn bdd(f: Ref) -> Self {
+        Self(f, BDD)
+    }
+
+    /// The BDD, if the guard is not stored as a cube.
+    fn as_bdd(self) -> Option<Ref> {
+        (self.1 == BDD).then_some(self.0)
+    }
 }
 
 impl fmt::Display for Guard {

@@ -640,7 +640,7 @@ impl PathWalker {
                         out.data[start..].sort_unstable();
                     }
                     let start = u32::try_from(start).expect("invariant: fewer than 2^32 words");
-                    self.leaves.push((Gd::Cube(start, len), succ, bit));
+                    self.leaves.push((Gd::cube(start, len), succ, bit));
                     return true;
                 }
                 _ => {
@@ -824,7 +824,7 @@ pub(crate) fn hopcroft(
         start[i + 1] += start[i];
     }
     let mut fill = start.clone();
-    let mut preds: Vec<(u32, Gd)> = vec![(0, Gd::Bdd(FALSE)); start[n]];
+    let mut preds: Vec<(u32, Gd)> = vec![(0, Gd::bdd(FALSE)); start[n]];
     for (q, es) in edges.iter().enumerate() {
         let qq = u32::try_from(q).expect("invariant: fewer than 2^32 states");
         for &(g, t) in es {
