@@ -69,7 +69,9 @@ pub(crate) struct Expander {
     /// `lasso_guard` of each node (`NO_MEMO` when not computed), by node id.
     lasso_memo: Vec<Ref>,
     split_memo: FxHashMap<(Ref, u32), Split>,
-    reach_memo: FxHashMap<(Ref, Ref, u32), Ref>,
+    /// Per node of `T`: the target of the [`Expander::reach`] call that last computed
+    /// it (`NO_MEMO`: none) and the result (a lossy memo: one target per node).
+    reach_memo: Vec<(Ref, Ref)>,
     primes_memo: FxHashMap<Ref, Primes>,
     /// The cubes of the prime lists, as ranges of `prime_lits`.
     prime_cubes: Vec<(usize, usize)>,
@@ -135,7 +137,7 @@ impl Expander {
             compose_memo: FxHashMap::default(),
             lasso_memo: Vec::new(),
             split_memo: FxHashMap::default(),
-            reach_memo: FxHashMap::default(),
+            reach_memo: Vec::new(),
             implied_by: None,
             primes_memo: FxHashMap::default(),
             prime_cubes: Vec::new(),
@@ -407,15 +409,25 @@ impl Expander {
     /// at or below the boundary: the guard of `target` in [`Expander::split`], for one
     /// target only.
     pub(crate) fn reach(&mut self, t: Ref, boundary: u32, target: Ref) -> Ref {
+        let nodes = self.bdd.node_count();
+        if self.reach_memo.len() < nodes {
+            self.reach_memo.resize(nodes, (NO_MEMO, FALSE));
+        }
+        self.reach_rec(t, boundary, target)
+    }
+
+    /// [`Expander::reach`] below `t` (an existing node).
+    fn reach_rec(&mut self, t: Ref, boundary: u32, target: Ref) -> Ref {
         match self.bdd.var(t) {
             Some(v) if v < boundary => {
-                if let Some(&r) = self.reach_memo.get(&(t, target, boundary)) {
+                let (memo_target, r) = self.reach_memo[t as usize];
+                if memo_target == target {
                     return r;
                 }
-                let lo = self.reach(self.bdd.lo(t), boundary, target);
-                let hi = self.reach(self.bdd.hi(t), boundary, target);
+                let lo = self.reach_rec(self.bdd.lo(t), boundary, target);
+                let hi = self.reach_rec(self.bdd.hi(t), boundary, target);
                 let r = self.bdd.node_with(v, lo, hi);
-                self.reach_memo.insert((t, target, boundary), r);
+                self.reach_memo[t as usize] = (target, r);
                 r
             }
             _ => {
