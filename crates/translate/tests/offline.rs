@@ -241,6 +241,16 @@ fn general_english_beyond_the_development_set() {
             "F(near[cup] & F(pick[cup] & F(near[shelf] & F release[cup, shelf])))",
         ),
         ("return back to the sofa", "F near[sofa]"),
+        // `off the table` names where the object is; `drop X off at Y` is a particle.
+        (
+            "take the cup off the table and bring it to the sink",
+            "F(near[cup::isabove(table)] & F(pick[cup::isabove(table)] \
+             & F(near[sink] & F release[cup, sink])))",
+        ),
+        (
+            "drop the cup off at the table",
+            "F(near[cup] & F(pick[cup] & F(near[table] & F release[cup, table])))",
+        ),
         (
             "put the cup on the table before going to the couch",
             "F(near[cup] & F(pick[cup] & F(near[table] & F(release[cup, table] & F near[couch]))))",

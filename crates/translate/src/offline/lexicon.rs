@@ -203,7 +203,7 @@ pub enum Spatial {
     /// Containment (`in`, `inside`, `out of`): no comparator exists for it, so it maps to
     /// `isnextto` (a contained object's box touches its container's).
     Containment,
-    /// `from X`: on X when X is a surface, else next to (inside) it.
+    /// `from X`, `off X`: on X when X is a surface, else next to (inside) it.
     From,
 }
 
@@ -269,6 +269,8 @@ pub const SPATIAL: &[(&[&str], Spatial)] = {
         (&["in"], Containment),
         (&["within"], Containment),
         (&["from"], From),
+        (&["off", "of"], From),
+        (&["off"], From),
     ]
 };
 

@@ -3920,7 +3920,9 @@ impl<'a> Parser<'a> {
                 // "by" and "near" only as modifiers when a noun phrase follows.
                 self.pos += words.len();
                 let needs_np = !matches!(spatial, Spatial::SideOfPrevious(_));
-                if needs_np && (self.done() || self.word(0) == ",") {
+                // "drop the cup off at the table": `off` is a particle here.
+                let particle = words[0] == "off" && !self.looks_like_np();
+                if needs_np && (self.done() || self.word(0) == "," || particle) {
                     self.pos -= words.len();
                     continue;
                 }
