@@ -465,11 +465,12 @@ impl<const D: usize> Grid<D> {
                 self.scan((&qv, i), (r2v, top), range, buf, &mut m, &mut hist);
             });
             if all {
-                // The cube covered the grid: every point is a candidate.
-                for (j, slot) in buf[..n].iter_mut().enumerate() {
+                // The cube covered the grid: every other point is a candidate.
+                let others = (0..n).filter(|&j| j != i);
+                for (slot, j) in buf.iter_mut().zip(others) {
                     *slot = self.key(i, j);
                 }
-                return Self::select_keys(i, want + 1, &mut buf[..n], out);
+                return Self::select_smallest(want, &mut buf[..n - 1], out);
             }
             if m >= want {
                 break (m, top, hist);
@@ -533,27 +534,6 @@ impl<const D: usize> Grid<D> {
             cand.select_nth_unstable(want - 1);
             cand = &mut cand[..want];
         }
-        out.extend(cand.iter().map(|&c| I::from_key(c)));
-        cand.iter().copied().max().unwrap_or(0)
-    }
-
-    /// Appends to `out` the `want` smallest of `keys` less `i`'s own key (or, if
-    /// `want - 1` duplicates of `i` precede it, less the largest); returns their largest.
-    fn select_keys<I: NodeIndex>(i: usize, want: usize, keys: &mut [u64], out: &mut Vec<I>) -> u64 {
-        let mut cand = &mut keys[..];
-        if cand.len() > want {
-            cand.select_nth_unstable(want - 1);
-            cand = &mut cand[..want];
-        }
-        let own = make_key(0.0, i);
-        let drop = cand
-            .iter()
-            .position(|&c| c == own)
-            .or_else(|| (0..cand.len()).max_by_key(|&t| cand[t]))
-            .unwrap_or(0);
-        let last = cand.len().saturating_sub(1);
-        cand.swap(drop, last);
-        let cand = &cand[..last];
         out.extend(cand.iter().map(|&c| I::from_key(c)));
         cand.iter().copied().max().unwrap_or(0)
     }
