@@ -3024,12 +3024,13 @@ impl<'a> Parser<'a> {
                 .iter()
                 .all(|np| self.destination_link(np).is_some())
         {
-            let mut dests = Vec::with_capacity(list.items.len());
-            for np in &list.items {
-                match self.reinterpret_destination(np) {
-                    Some(d) => dests.push(d),
-                    None => return self.refuse(start, "where should it go? (no destination)"),
-                }
+            let dests: Vec<Dest> = list
+                .items
+                .iter()
+                .filter_map(|np| self.reinterpret_destination(np))
+                .collect();
+            if dests.len() != list.items.len() {
+                return self.refuse(start, "where should each go? (say it once per object)");
             }
             return self.deliver_each(ctx, list, dests);
         }
@@ -3129,8 +3130,6 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// `put the apple on the macbook`: the object's last spatial modifier was really the
-    /// destination.
     /// The place that an object's last own `on`/`in`/`next to` phrase names, when that
     /// phrase can be read as where to put the object instead.
     fn destination_link(&self, np: &Np) -> Option<EntityId> {
@@ -3154,6 +3153,8 @@ impl<'a> Parser<'a> {
         Some(dest)
     }
 
+    /// `put the apple on the macbook`: the object's last spatial modifier was really the
+    /// destination.
     fn reinterpret_destination(&mut self, np: &Np) -> Option<Dest> {
         let dest = self.destination_link(np)?;
         if let NpKind::Entity(e) = np.kind {
