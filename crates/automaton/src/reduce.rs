@@ -31,7 +31,7 @@
 
 use crate::bdd::{Bdd, FALSE, Ref, TRUE};
 use crate::guard::{Gd, GuardArena, Letter};
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::VecDeque;
 
 /// Acceptance marks as a bit set.
@@ -297,15 +297,15 @@ impl TableSets {
     /// The tables of `aut`'s guards, or `None` when they mention more than
     /// [`TABLE_ATOMS`] atoms.
     fn new(bdd: &Bdd, aut: &Aut) -> Option<Self> {
-        fn max_var(bdd: &Bdd, f: Ref, seen: &mut FxHashMap<Ref, ()>) -> Option<u32> {
+        fn max_var(bdd: &Bdd, f: Ref, seen: &mut FxHashSet<Ref>) -> Option<u32> {
             let v = bdd.var(f)?;
-            if seen.insert(f, ()).is_some() {
+            if !seen.insert(f) {
                 return Some(v);
             }
             let (lo, hi) = (max_var(bdd, bdd.lo(f), seen), max_var(bdd, bdd.hi(f), seen));
             Some(v.max(lo.unwrap_or(0)).max(hi.unwrap_or(0)))
         }
-        let mut seen = FxHashMap::default();
+        let mut seen = FxHashSet::default();
         let atoms = aut
             .edges
             .iter()
