@@ -32,10 +32,13 @@ using json = nlohmann::json;
 
 struct Box { std::vector<double> lo, hi; };
 
-// Exact "disc_vs_boxes": cells of the acceleration grid list the boxes within r.
+// Exact "disc_vs_boxes", as crates/bench/src/checkers.rs: a fine grid marks the cells
+// that are wholly valid (0) or wholly invalid (1), elsewhere (2) the cells of a coarser
+// grid list the boxes within r.
 struct DiscBoxes {
     int d; std::vector<double> lo, hi; double r2; std::vector<Box> boxes;
     double cell; std::vector<int> dims, strides; std::vector<unsigned> start, list;
+    double fcell; std::vector<int> fdims, fstrides; std::vector<unsigned char> fclass;
     static double sq_point_box(const double *p, const Box &b, int d) {
         double s = 0; for (int k = 0; k < d; ++k) { double v = std::max({b.lo[k] - p[k], p[k] - b.hi[k], 0.0}); s += v * v; } return s;
     }
@@ -56,11 +59,44 @@ struct DiscBoxes {
             start.push_back(list.size());
             for (int k = 0; k < d; ++k) { if (++idx[k] < dims[k]) break; idx[k] = 0; }
         }
+        // Fine cells (an eighth of the coarse side), enlarged by a relative 1e-9 and
+        // compared with a relative 1e-9 slack, so that every answer is the exact rule's.
+        fcell = cell / 8.0; int ftotal = 1; fdims.resize(d); fstrides.resize(d);
+        for (int k = 0; k < d; ++k) { fdims[k] = std::max(1, (int)std::ceil((hi[k] - lo[k]) / fcell)); fstrides[k] = ftotal; ftotal *= fdims[k]; }
+        fclass.assign(ftotal, 0);
+        double scale = 1.0; for (int k = 0; k < d; ++k) scale = std::max({scale, std::fabs(lo[k]), std::fabs(hi[k])});
+        double eps = 1e-9 * scale, rr = std::sqrt(r2), touch = r2 * (1 + 1e-9) + 1e-12, inside = r2 * (1 - 1e-9) - 1e-12;
+        auto fidx = [&](double x, int k) { double t = std::floor((x - lo[k]) / fcell); return t <= 0 ? 0 : std::min((int)t, fdims[k] - 1); };
+        for (const auto &b : boxes) {
+            std::vector<int> first(d), last(d);
+            for (int k = 0; k < d; ++k) { first[k] = fidx(b.lo[k] - rr - eps, k); last[k] = fidx(b.hi[k] + rr + eps, k); }
+            std::vector<int> ix = first;
+            while (true) {
+                double mn = 0, far = 0; int c = 0;
+                for (int k = 0; k < d; ++k) {
+                    double clo = lo[k] + ix[k] * fcell - eps, chi = lo[k] + (ix[k] + 1) * fcell + eps;
+                    double v = std::max({b.lo[k] - chi, clo - b.hi[k], 0.0}); mn += v * v;
+                    auto at = [&](double x) { return std::max({b.lo[k] - x, x - b.hi[k], 0.0}); };
+                    double f = std::max(at(clo), at(chi)); far += f * f;
+                    c += ix[k] * fstrides[k];
+                }
+                if (fclass[c] != 1 && mn <= touch) fclass[c] = far < inside ? 1 : 2;
+                int k = 0;
+                for (; k < d; ++k) { if (++ix[k] <= last[k]) break; ix[k] = first[k]; }
+                if (k == d) break;
+            }
+        }
     }
     bool valid(const double *p) const {
-        int c = 0;
+        int f = 0;
         for (int k = 0; k < d; ++k) {
             if (!(p[k] >= lo[k] && p[k] <= hi[k])) return false;
+            double x = (p[k] - lo[k]) / fcell;
+            int i = x <= 0 ? 0 : std::min((int)x, fdims[k] - 1); f += i * fstrides[k];
+        }
+        if (fclass[f] != 2) return fclass[f] == 0;
+        int c = 0;
+        for (int k = 0; k < d; ++k) {
             double x = std::floor((p[k] - lo[k]) / cell);
             int i = x <= 0 ? 0 : std::min((int)x, dims[k] - 1); c += i * strides[k];
         }

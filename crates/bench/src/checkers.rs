@@ -1,9 +1,10 @@
 //! Exact validity checkers for the two rules of `fmt-bench-problem/1`.
 //!
 //! * [`DiscBoxes`] ("disc_vs_boxes"): a disc (ball) of radius `r` among axis-aligned
-//!   boxes. Exact point-box distances; a uniform grid lists, per cell, only the boxes that
-//!   come within `r` of the cell, so a query tests a handful of boxes (none in open space)
-//!   and the answer is still exact.
+//!   boxes. A fine grid marks the cells that are wholly valid or wholly invalid, which
+//!   answers most queries with one look-up; elsewhere exact point-box distances, with a
+//!   coarser grid listing per cell only the boxes that come within `r` of it. Every
+//!   answer is the exact rule's.
 //! * [`VoxelEdt`] ("voxel_edt"): voxel occupancy from box membership of voxel centres, the
 //!   exact squared EDT (`limp_tpsm::edt`), and a precomputed valid-voxel table.
 //!
@@ -66,6 +67,146 @@ pub struct DiscBoxes<const D: usize> {
     cell_start: Vec<u32>,
     cell_boxes: Vec<u32>,
     resolution: f64,
+    fine: FineCells<D>,
+}
+
+/// A fine cell whose states are all valid.
+const FREE: u8 = 0;
+/// A fine cell whose states are all invalid.
+const BLOCKED: u8 = 1;
+/// A fine cell with valid and invalid states, or too close to call.
+const MIXED: u8 = 2;
+
+/// The fine grid of [`DiscBoxes`]: per cell [`FREE`], [`BLOCKED`] or [`MIXED`].
+#[derive(Debug, Clone)]
+struct FineCells<const D: usize> {
+    inv_cell: f64,
+    dims: [usize; D],
+    strides: [usize; D],
+    class: Vec<u8>,
+}
+
+/// Per-axis grid dimensions of cells of side about `cell` over `[lo, hi]` with at most
+/// `max_cells` cells (the side grows until they fit), with the side used.
+fn grid_dims<const D: usize>(
+    lo: &[f64; D],
+    hi: &[f64; D],
+    cell: f64,
+    max_cells: f64,
+) -> ([usize; D], [usize; D], f64) {
+    let mut cell = cell.max(1e-6);
+    while (0..D)
+        .map(|k| ((hi[k] - lo[k]) / cell).ceil().max(1.0))
+        .product::<f64>()
+        > max_cells
+    {
+        cell *= 1.5;
+    }
+    let mut dims = [1usize; D];
+    let mut strides = [1usize; D];
+    let mut total = 1usize;
+    for k in 0..D {
+        #[allow(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "bounded above"
+        )]
+        let d = ((hi[k] - lo[k]) / cell).ceil().max(1.0) as usize;
+        dims[k] = d;
+        strides[k] = total;
+        total *= d;
+    }
+    (dims, strides, cell)
+}
+
+/// The cell of `x` along axis `k` of a grid from `lo` (clamped into `0..dims`).
+#[inline]
+fn axis_cell(x: f64, lo: f64, inv_cell: f64, dims: usize) -> usize {
+    // Truncation is floor for positive values (and avoids a libm call).
+    let x = (x - lo) * inv_cell;
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "clamped"
+    )]
+    let i = if x <= 0.0 {
+        0
+    } else {
+        (x as usize).min(dims - 1)
+    };
+    i
+}
+
+impl<const D: usize> FineCells<D> {
+    /// Classifies the cells of side about `cell` over `[lo, hi]` against `boxes` and the
+    /// squared radius `r2`. A cell is enlarged by a relative `1e-9` before it is
+    /// classified, and the comparisons keep a relative `1e-9` from `r2`, so that a state
+    /// rounded into a neighbouring cell, or a distance rounded differently, never gets
+    /// an answer other than the exact rule's.
+    fn new(
+        lo: &[f64; D],
+        hi: &[f64; D],
+        cell: f64,
+        r2: f64,
+        boxes: &[([f64; D], [f64; D])],
+    ) -> Self {
+        let (dims, strides, cell) = grid_dims(lo, hi, cell, 4.0e6);
+        let total: usize = dims.iter().product();
+        let mut class = vec![FREE; total];
+        let scale = lo
+            .iter()
+            .chain(hi.iter())
+            .fold(1.0f64, |m, v| m.max(v.abs()));
+        let eps = 1e-9 * scale;
+        let r = r2.sqrt();
+        let (touch, inside) = (r2 * (1.0 + 1e-9) + 1e-12, r2 * (1.0 - 1e-9) - 1e-12);
+        let inv_cell = 1.0 / cell;
+        for (blo, bhi) in boxes {
+            // The cells that meet the box grown by r.
+            let first: [usize; D] =
+                std::array::from_fn(|k| axis_cell(blo[k] - r - eps, lo[k], inv_cell, dims[k]));
+            let last: [usize; D] =
+                std::array::from_fn(|k| axis_cell(bhi[k] + r + eps, lo[k], inv_cell, dims[k]));
+            let mut idx = first;
+            'cells: loop {
+                let mut clo = [0.0; D];
+                let mut chi = [0.0; D];
+                let mut c = 0;
+                for k in 0..D {
+                    #[allow(clippy::cast_precision_loss, reason = "small")]
+                    let i = idx[k] as f64;
+                    clo[k] = lo[k] + i * cell - eps;
+                    chi[k] = lo[k] + (i + 1.0) * cell + eps;
+                    c += idx[k] * strides[k];
+                }
+                if class[c] != BLOCKED && sq_dist_box_box(&clo, &chi, blo, bhi) <= touch {
+                    // The farthest state of the cell from the box (the squared distance
+                    // is a sum over axes of convex terms: each is largest at an end).
+                    let mut far = 0.0;
+                    for k in 0..D {
+                        let at = |x: f64| (blo[k] - x).max(x - bhi[k]).max(0.0);
+                        let d = at(clo[k]).max(at(chi[k]));
+                        far += d * d;
+                    }
+                    class[c] = if far < inside { BLOCKED } else { MIXED };
+                }
+                for k in 0..D {
+                    idx[k] += 1;
+                    if idx[k] <= last[k] {
+                        continue 'cells;
+                    }
+                    idx[k] = first[k];
+                }
+                break;
+            }
+        }
+        Self {
+            inv_cell,
+            dims,
+            strides,
+            class,
+        }
+    }
 }
 
 impl<const D: usize> DiscBoxes<D> {
@@ -85,28 +226,8 @@ impl<const D: usize> DiscBoxes<D> {
             .iter()
             .map(|b| (to_array(&b.min), to_array(&b.max)))
             .collect();
-        let mut dims = [1usize; D];
-        let mut strides = [1usize; D];
-        let mut total = 1usize;
-        let mut cell = cell.max(1e-6);
-        while (0..D)
-            .map(|k| ((hi[k] - lo[k]) / cell).ceil().max(1.0))
-            .product::<f64>()
-            > 4.0e6
-        {
-            cell *= 1.5;
-        }
-        for k in 0..D {
-            #[allow(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "bounded above"
-            )]
-            let d = ((hi[k] - lo[k]) / cell).ceil().max(1.0) as usize;
-            dims[k] = d;
-            strides[k] = total;
-            total *= d;
-        }
+        let (dims, strides, cell) = grid_dims(&lo, &hi, cell, 4.0e6);
+        let total: usize = dims.iter().product();
         let r2 = radius * radius;
         let mut cell_start = Vec::with_capacity(total + 1);
         let mut cell_boxes = Vec::new();
@@ -138,6 +259,9 @@ impl<const D: usize> DiscBoxes<D> {
                 idx[k] = 0;
             }
         }
+        // Fine cells of an eighth of the coarse side (measured on 2d_boxes200: 4 % of
+        // them mixed; a quarter or a sixteenth of the side were no faster).
+        let fine = FineCells::new(&lo, &hi, cell / 8.0, r2, &boxes);
         Self {
             lo,
             hi,
@@ -150,6 +274,7 @@ impl<const D: usize> DiscBoxes<D> {
             cell_start,
             cell_boxes,
             resolution,
+            fine,
         }
     }
 
@@ -173,22 +298,18 @@ impl<const D: usize> DiscBoxes<D> {
         if !in_box(p, &self.lo, &self.hi) {
             return false;
         }
-        let mut c = 0usize;
-        for k in 0..D {
-            // Truncation is floor for positive values (and avoids a libm call).
-            let x = (p[k] - self.g_lo[k]) * self.inv_cell;
-            #[allow(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "clamped"
-            )]
-            let i = if x <= 0.0 {
-                0
-            } else {
-                (x as usize).min(self.dims[k] - 1)
-            };
-            c += i * self.strides[k];
+        let fine = &self.fine;
+        let f: usize = (0..D)
+            .map(|k| axis_cell(p[k], self.lo[k], fine.inv_cell, fine.dims[k]) * fine.strides[k])
+            .sum();
+        match fine.class[f] {
+            FREE => return true,
+            BLOCKED => return false,
+            _ => {}
         }
+        let c: usize = (0..D)
+            .map(|k| axis_cell(p[k], self.g_lo[k], self.inv_cell, self.dims[k]) * self.strides[k])
+            .sum();
         let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
         self.cell_boxes[a..b].iter().all(|&i| {
             let (lo, hi) = &self.boxes[i as usize];

@@ -60,6 +60,92 @@ proptest! {
     }
 }
 
+/// States at distance `r (1 + t)` from every box of the map (beside faces and beyond
+/// corners, `t` from -1e-3 to 1e-3 down to the last bits), where the fine cells of the
+/// checker are mixed or just classified: each answer is the brute-force rule's.
+#[test]
+fn disc_boxes_fine_cells_are_exact_at_the_clearance_boundary() {
+    for name in ["2d_boxes10_seed1.json", "2d_boxes200_seed1.json"] {
+        let p = load(name);
+        let c = DiscBoxes::<2>::from_problem(&p);
+        let r = p.robot_radius;
+        let mut differ = [0usize; 2];
+        for o in &p.obstacles {
+            let (lo, hi) = ([o.min[0], o.min[1]], [o.max[0], o.max[1]]);
+            // Beside the four faces (at three places along each) and beyond the corners.
+            let mut anchors = Vec::new();
+            for f in [0.1, 0.5, 0.93] {
+                let x = lo[0] + f * (hi[0] - lo[0]);
+                let y = lo[1] + f * (hi[1] - lo[1]);
+                anchors.push(([x, lo[1]], [0.0, -1.0]));
+                anchors.push(([x, hi[1]], [0.0, 1.0]));
+                anchors.push(([lo[0], y], [-1.0, 0.0]));
+                anchors.push(([hi[0], y], [1.0, 0.0]));
+            }
+            let s = std::f64::consts::FRAC_1_SQRT_2;
+            for (corner, dir) in [
+                (lo, [-s, -s]),
+                ([hi[0], lo[1]], [s, -s]),
+                (hi, [s, s]),
+                ([lo[0], hi[1]], [-s, s]),
+            ] {
+                anchors.push((corner, dir));
+            }
+            for (a, dir) in anchors {
+                for t in [-1e-3, -1e-6, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-6, 1e-3] {
+                    let q = [a[0] + dir[0] * r * (1.0 + t), a[1] + dir[1] * r * (1.0 + t)];
+                    let brute = c.valid_brute_force(&q);
+                    assert_eq!(c.valid(&q), brute, "{name} {q:?}");
+                    differ[usize::from(brute)] += 1;
+                }
+            }
+        }
+        // Both answers occur (the states straddle the boundary).
+        assert!(differ[0] > 100 && differ[1] > 100, "{name} {differ:?}");
+    }
+}
+
+fn arb_boxes<const D: usize>() -> impl Strategy<Value = Vec<Aabb>> {
+    prop::collection::vec(
+        (
+            prop::array::uniform::<_, D>(0.0..4.0f64),
+            prop::array::uniform::<_, D>(0.0..1.5f64),
+        ),
+        0..12,
+    )
+    .prop_map(|v| {
+        v.into_iter()
+            .map(|(lo, size)| Aabb {
+                min: lo.to_vec(),
+                max: (0..D).map(|k| lo[k] + size[k]).collect(),
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Random boxes, radius and acceleration grid: the fine cells never change an answer.
+    #[test]
+    fn disc_boxes_are_exact_on_random_maps_2d(boxes in arb_boxes::<2>(), r in 0.01..0.8f64,
+                                              cell in 0.05..1.0f64,
+                                              pts in prop::collection::vec(prop::array::uniform2(-0.2..4.2f64), 300)) {
+        let c = DiscBoxes::<2>::new([0.0; 2], [4.0; 2], r, &boxes, 0.05, cell);
+        for q in &pts {
+            prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
+        }
+    }
+    #[test]
+    fn disc_boxes_are_exact_on_random_maps_3d(boxes in arb_boxes::<3>(), r in 0.01..0.8f64,
+                                              cell in 0.1..1.0f64,
+                                              pts in prop::collection::vec(prop::array::uniform3(-0.2..4.2f64), 300)) {
+        let c = DiscBoxes::<3>::new([0.0; 3], [4.0; 3], r, &boxes, 0.05, cell);
+        for q in &pts {
+            prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
+        }
+    }
+}
+
 #[test]
 fn disc_boxes_boundary_cases() {
     let boxes = [Aabb {
