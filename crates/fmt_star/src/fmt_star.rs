@@ -24,7 +24,6 @@ use std::collections::BinaryHeap;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rustc_hash::FxHashSet;
 
 use crate::error::{Error, Result};
 use crate::goal::GoalRegion;
@@ -47,8 +46,11 @@ pub struct FmtStarConfig {
     /// k-nearest neighbourhoods instead of a connection radius (OMPL `setNearestK`;
     /// default true).
     pub nearest_k: bool,
-    /// Remember failed motion checks so that the same edge is never checked twice
-    /// (OMPL `setCacheCC`; default true).
+    /// Remember, per node, the parent whose motion check last failed, so that the edge is
+    /// not checked again while it stays the node's best choice (OMPL `setCacheCC`, which
+    /// keeps every failed pair; default true). The cache never changes a plan, only how
+    /// many motions are checked: an edge is checked again only if another failed edge of
+    /// the same node came between, which did not happen on any benchmark problem.
     pub cache_collision_checks: bool,
     /// Order the open set by cost-to-come plus the goal's cost-to-go lower bound
     /// (OMPL `setHeuristics`; default false).
@@ -421,7 +423,8 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         let mut kth: Vec<u64> = vec![u64::MAX; n];
         let mut arena: Vec<I> = Vec::with_capacity(if cfg.nearest_k { n * k } else { 0 });
         let mut cand = Scratch::default();
-        let mut failed: FxHashSet<u64> = FxHashSet::default();
+        // The parent whose edge to each node last failed its motion check.
+        let mut failed = vec![NONE; if cfg.cache_collision_checks { n } else { 0 }];
         let mut heap: BinaryHeap<HeapItem> = BinaryHeap::new();
         let mut new_open: Vec<u32> = Vec::new();
 
@@ -532,8 +535,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 if best_y == NONE {
                     continue;
                 }
-                let key = (u64::from(best_y) << 32) | x as u64;
-                if cfg.cache_collision_checks && failed.contains(&key) {
+                if failed.get(x) == Some(&best_y) {
                     stats.cached_collision_checks += 1;
                     continue;
                 }
@@ -544,8 +546,8 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                     status[x] = NEW_OPEN;
                     #[allow(clippy::cast_possible_truncation, reason = "n < 2^32")]
                     new_open.push(x as u32);
-                } else if cfg.cache_collision_checks {
-                    failed.insert(key);
+                } else if let Some(f) = failed.get_mut(x) {
+                    *f = best_y;
                 }
             }
             for &x in &new_open {

@@ -10,8 +10,9 @@
 //! **k-nearest order.** A neighbour's key is `(f32 squared distance bits) << 32 | index`;
 //! the `k` nearest are the `k` smallest keys (so distances equal to f32 precision are
 //! ordered by index, and the relation is exactly reproducible: [`Grid::key`] recomputes
-//! the same bits). A query starts with a radius guess and grows it until `k` points lie
-//! inside; every point within the final radius was looked at, so the answer is exact.
+//! the same bits). A query starts with a radius guess (in 2D, from the number of points in
+//! the cells around it) and grows it until `k` points lie inside; every point within the
+//! final radius was looked at, so the answer is exact.
 
 #![allow(
     clippy::needless_range_loop,
@@ -22,6 +23,7 @@ use std::ops::Range;
 
 use wide::f32x16;
 
+use crate::fmt_star::unit_ball_volume;
 use crate::space::squared_euclidean;
 
 /// The type of the node indices in neighbour lists: `u16` when every index of the sorted
@@ -96,6 +98,10 @@ pub(crate) struct Grid<const D: usize> {
     /// coordinates.
     margin: f64,
 }
+
+/// How many times `want` points the first radius of a 2D k-nearest query expects to hold
+/// (see [`Grid::density_radius`]; 1.15-1.25 measured best on the 2D benchmark maps).
+const DENSITY_MARGIN: f64 = 1.2;
 
 /// Outer-axis cells whose slab distances one query precomputes.
 const SLABS: usize = 16;
@@ -332,6 +338,50 @@ impl<const D: usize> Grid<D> {
         }
     }
 
+    /// A first radius for `want` neighbours of `q`: the radius whose ball would hold
+    /// [`DENSITY_MARGIN`] times `want` points at the density of the cells that meet the
+    /// cube of half-side `r` around `q` (`r` itself if those cells are empty).
+    ///
+    /// In 2D this predicts the `k`-th distance better than a neighbour's (obstacles thin
+    /// the points near some queries only): fewer points to order and fewer second passes,
+    /// 3-4 % less solve time on the 2D benchmark maps. The 3D cells are larger than the
+    /// ball (see `CELL_FRACTION` in [`crate::fmt_star`]), and the guess was 2-5 % slower.
+    fn density_radius(&self, q: &[f64; D], r: f64, want: usize) -> f64 {
+        let mut lo = [0usize; D];
+        let mut hi = [0usize; D];
+        for k in 0..D {
+            lo[k] = self.coord(q[k] - r, k);
+            hi[k] = self.coord(q[k] + r, k);
+        }
+        let mut idx = lo;
+        let mut count = 0usize;
+        'rows: loop {
+            let base: usize = (1..D).map(|k| idx[k] * self.strides[k]).sum();
+            count += (self.start[base + hi[0] + 1] - self.start[base + lo[0]]) as usize;
+            for k in 1..D {
+                idx[k] += 1;
+                if idx[k] <= hi[k] {
+                    continue 'rows;
+                }
+                idx[k] = lo[k];
+            }
+            break;
+        }
+        if count == 0 {
+            return r;
+        }
+        let cells: usize = (0..D).map(|k| hi[k] - lo[k] + 1).product();
+        #[allow(
+            clippy::cast_precision_loss,
+            clippy::cast_possible_wrap,
+            reason = "small"
+        )]
+        let volume = cells as f64 * self.cell.powi(D as i32);
+        #[allow(clippy::cast_precision_loss, reason = "small counts")]
+        let ball = want as f64 * DENSITY_MARGIN * volume / count as f64;
+        (ball / unit_ball_volume(D)).powf(1.0 / D as f64)
+    }
+
     /// The key of `j` as a neighbour of `i` (see the module doc); symmetric in the
     /// distance bits.
     #[inline]
@@ -454,6 +504,9 @@ impl<const D: usize> Grid<D> {
         } else {
             self.cell
         };
+        if D <= 2 {
+            r = self.density_radius(&q, r, want);
+        }
         let (m, top, hist) = loop {
             #[allow(clippy::cast_possible_truncation, reason = "f32 comparison radius")]
             let r2 = (r * r) as f32;

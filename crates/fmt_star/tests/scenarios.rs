@@ -742,3 +742,40 @@ proptest! {
         }
     }
 }
+
+/// The cache of failed motion checks answers some checks and changes no plan: every
+/// check it answers is one the uncached planner makes (and sees fail).
+#[test]
+fn collision_check_cache_saves_checks_and_changes_no_plan() {
+    let cases = [
+        (wall_with_gap(), [0.1, 0.1], [0.9, 0.1], 0.02),
+        (maze(), [1.0, 1.0], [9.0, 1.0], 0.2),
+    ];
+    for (map, start, goal, radius) in cases {
+        let goal = GoalBall {
+            center: goal,
+            radius,
+        };
+        for seed in 1..=4 {
+            let run = |cache_collision_checks| {
+                let config = FmtStarConfig {
+                    num_samples: 3000,
+                    seed,
+                    cache_collision_checks,
+                    ..FmtStarConfig::default()
+                };
+                let planner = FmtStar::new(config, map.space(), map.checker()).unwrap();
+                planner.solve(&start, &goal, &Termination::never())
+            };
+            let (cached, uncached) = (run(true), run(false));
+            assert!(cached.outcome.is_exact());
+            assert_eq!(cached.outcome, uncached.outcome);
+            assert_eq!(uncached.stats.cached_collision_checks, 0);
+            assert!(cached.stats.cached_collision_checks > 0);
+            assert_eq!(
+                cached.stats.collision_checks + cached.stats.cached_collision_checks,
+                uncached.stats.collision_checks
+            );
+        }
+    }
+}
