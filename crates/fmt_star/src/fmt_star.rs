@@ -428,25 +428,52 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         let mut heap: BinaryHeap<HeapItem> = BinaryHeap::new();
         let mut new_open: Vec<u32> = Vec::new();
 
+        // In k-nearest mode every list has `want` entries, and a node's list is dead once
+        // the node is closed (closed nodes are neither expanded nor connected again): its
+        // slot of the arena is reused, so the arena holds about the lists of the wavefront
+        // only (fewer pages touched, and the lists read stay in cache).
+        let want = k.min(n.saturating_sub(1));
+        let mut free: Vec<u32> = Vec::new();
+        let mut fresh: Vec<I> = Vec::with_capacity(want);
         let mut neighborhood = |i: usize,
                                 hint: f64,
                                 nb: &mut Vec<(u32, u32)>,
                                 kth: &mut Vec<u64>,
-                                arena: &mut Vec<I>,
+                                (arena, free): (&mut Vec<I>, &mut Vec<u32>),
                                 stats: &mut PlanStats| {
             if nb[i].0 == NONE {
-                let a = arena.len();
-                if cfg.nearest_k {
-                    kth[i] = grid.knn(i, k, hint, &mut cand, arena);
+                let a = if cfg.nearest_k {
+                    fresh.clear();
+                    kth[i] = grid.knn(i, k, hint, &mut cand, &mut fresh);
+                    match free.pop() {
+                        Some(a) if fresh.len() == want => {
+                            let a = a as usize;
+                            arena[a..a + want].copy_from_slice(&fresh);
+                            a
+                        }
+                        slot => {
+                            free.extend(slot);
+                            let a = arena.len();
+                            arena.extend_from_slice(&fresh);
+                            a
+                        }
+                    }
                 } else {
+                    let a = arena.len();
                     grid.within(&pos, i, radius, arena);
-                }
+                    a
+                };
                 #[allow(
                     clippy::cast_possible_truncation,
                     reason = "arena stays below 2^32 entries"
                 )]
                 {
-                    nb[i] = (a as u32, arena.len() as u32);
+                    let len = if cfg.nearest_k {
+                        fresh.len()
+                    } else {
+                        arena.len() - a
+                    };
+                    nb[i] = (a as u32, (a + len) as u32);
                 }
                 stats.neighborhoods += 1;
             }
@@ -487,7 +514,14 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             }
             iterations += 1;
             stats.expanded += 1;
-            let (za, zb) = neighborhood(z, r_k, &mut nb, &mut kth, &mut arena, &mut stats);
+            let (za, zb) = neighborhood(
+                z,
+                r_k,
+                &mut nb,
+                &mut kth,
+                (&mut arena, &mut free),
+                &mut stats,
+            );
             // The first guess of a neighbour's k-nearest radius: z's own, a little larger.
             let hint = if cfg.nearest_k {
                 Grid::<D>::key_distance(kth[z]) * 1.1
@@ -499,7 +533,14 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 if status[x] != UNVISITED {
                     continue;
                 }
-                let (xa, xb) = neighborhood(x, hint, &mut nb, &mut kth, &mut arena, &mut stats);
+                let (xa, xb) = neighborhood(
+                    x,
+                    hint,
+                    &mut nb,
+                    &mut kth,
+                    (&mut arena, &mut free),
+                    &mut stats,
+                );
                 // k-nearest neighbourhoods are not symmetric: as OMPL does, only connect x
                 // when z is also among the k nearest of x (mutual k-nearest), which is the
                 // paper's symmetric r-disc relation in k-nearest form.
@@ -560,6 +601,10 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             new_open.clear();
             status[z] = CLOSED;
             open_cost[z] = f64::INFINITY;
+            let (za, zb) = nb[z];
+            if cfg.nearest_k && (zb - za) as usize == want {
+                free.push(za);
+            }
             match heap.pop() {
                 Some(item) => z = item.node as usize,
                 None => return plan(PlanOutcome::NoSolution, stats),
