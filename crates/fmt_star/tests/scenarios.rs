@@ -779,3 +779,145 @@ fn collision_check_cache_saves_checks_and_changes_no_plan() {
         }
     }
 }
+
+/// FMT* as Alg. 1 of the paper states it with OMPL's k-nearest options, written for
+/// clarity: the same samples (the same generator draws), k-nearest by sorting every
+/// other sample by exact distance, mutual neighbourhoods, the cheapest open neighbour as
+/// parent, and a cost-ordered open set; no grid, no arena, no cache. Returns the path and
+/// its cost when a goal sample is expanded.
+fn reference_fmt(
+    map: &Map,
+    n: usize,
+    seed: u64,
+    start: [f64; 2],
+    goal: &GoalBall<2>,
+) -> Option<(Vec<[f64; 2]>, f64)> {
+    use limp_fmt_star::StateSpace;
+    use rand::SeedableRng;
+    let checker = map.checker();
+    let space = map.space();
+    let mut pts = vec![start];
+    pts.extend(
+        goal.representatives()
+            .into_iter()
+            .filter(|g| checker.is_valid(g)),
+    );
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut drawn = 0;
+    while drawn < n {
+        let p = space.sample_uniform(&mut rng);
+        if checker.is_valid(&p) {
+            pts.push(p);
+            drawn += 1;
+        }
+    }
+    let m = pts.len();
+    let k = limp_fmt_star::nearest_k(2, m, 1.1) - 1;
+    let near: Vec<Vec<usize>> = (0..m)
+        .map(|i| {
+            let mut others: Vec<usize> = (0..m).filter(|&j| j != i).collect();
+            others.sort_by(|&a, &b| {
+                let da = limp_fmt_star::squared_euclidean(&pts[a], &pts[i]);
+                let db = limp_fmt_star::squared_euclidean(&pts[b], &pts[i]);
+                da.total_cmp(&db).then(a.cmp(&b))
+            });
+            others.truncate(k);
+            others
+        })
+        .collect();
+    let mut cost = vec![f64::INFINITY; m];
+    let mut parent = vec![usize::MAX; m];
+    let (mut open, mut closed) = (vec![false; m], vec![false; m]);
+    cost[0] = 0.0;
+    open[0] = true;
+    loop {
+        let z = (0..m)
+            .filter(|&i| open[i])
+            .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))?;
+        if goal.contains(&pts[z]) {
+            let mut path = vec![pts[z]];
+            let mut v = z;
+            while parent[v] != usize::MAX {
+                v = parent[v];
+                path.push(pts[v]);
+            }
+            path.reverse();
+            return Some((path, cost[z]));
+        }
+        let mut joined = Vec::new();
+        for &x in &near[z] {
+            if open[x] || closed[x] || !near[x].contains(&z) {
+                continue;
+            }
+            let best = near[x]
+                .iter()
+                .filter(|&&y| open[y])
+                .map(|&y| (cost[y] + limp_fmt_star::euclidean(&pts[y], &pts[x]), y))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((c, y)) = best
+                && checker.check_motion(&pts[y], &pts[x])
+            {
+                cost[x] = c;
+                parent[x] = y;
+                joined.push(x);
+            }
+        }
+        for x in joined {
+            open[x] = true;
+        }
+        open[z] = false;
+        closed[z] = true;
+    }
+}
+
+/// On random maps the planner finds exactly the reference's path (and cost), or, like
+/// it, none.
+#[test]
+fn plans_equal_the_reference_fmt_on_random_maps() {
+    use rand::{Rng, SeedableRng};
+    let mut exact = 0;
+    for case in 0..24u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1000 + case);
+        let rects = (0..rng.random_range(0..14))
+            .map(|_| {
+                let lo = [rng.random_range(0.0..0.9), rng.random_range(0.0..0.9)];
+                let size = [rng.random_range(0.02..0.3), rng.random_range(0.02..0.3)];
+                Rect {
+                    lo,
+                    hi: [lo[0] + size[0], lo[1] + size[1]],
+                }
+            })
+            .collect();
+        let map = Map { size: 1.0, rects };
+        let checker = map.checker();
+        let free = |rng: &mut rand_chacha::ChaCha8Rng| loop {
+            let p = [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
+            if checker.is_valid(&p) {
+                return p;
+            }
+        };
+        let (start, center) = (free(&mut rng), free(&mut rng));
+        let goal = GoalBall {
+            center,
+            radius: 0.05,
+        };
+        let n = rng.random_range(100..700);
+        let seed = rng.random();
+        let config = FmtStarConfig {
+            num_samples: n,
+            seed,
+            ..FmtStarConfig::default()
+        };
+        let planner = FmtStar::new(config, map.space(), map.checker()).unwrap();
+        let got = planner.solve(&start, &goal, &Termination::never()).outcome;
+        match reference_fmt(&map, n, seed, start, &goal) {
+            Some((path, cost)) => {
+                assert_eq!(got.path(), Some(&path[..]), "case {case}");
+                assert_eq!(got.cost(), Some(cost), "case {case}");
+                exact += 1;
+            }
+            None => assert!(!got.is_exact(), "case {case}"),
+        }
+    }
+    assert!(exact >= 16, "{exact} of 24 cases have a path");
+}
