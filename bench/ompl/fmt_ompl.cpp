@@ -134,7 +134,7 @@ static void edt1d(std::vector<double> &f, size_t n, size_t off, size_t stride) {
 }
 
 struct VoxelEdt {
-    int d; std::vector<double> lo, hi, origin; double res; std::vector<size_t> dims, strides; std::vector<char> ok;
+    int d; std::vector<double> lo, hi, origin; double res; std::vector<size_t> dims, strides; std::vector<bool> ok;
     VoxelEdt(int d_, std::vector<double> lo_, std::vector<double> hi_, const json &c, const std::vector<Box> &boxes)
         : d(d_), lo(lo_), hi(hi_) {
         res = c["resolution"]; origin = c["origin"].get<std::vector<double>>();

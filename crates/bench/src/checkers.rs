@@ -348,7 +348,9 @@ pub struct VoxelEdt<const D: usize> {
     inv_res: f64,
     dims: [usize; D],
     strides: [usize; D],
-    valid: Vec<bool>,
+    /// Bit `v % 64` of word `v / 64`: whether voxel `v` is valid (a bit per voxel, so
+    /// that a 200 x 200 x 60 map's table, 300 KB, fits the L2 cache).
+    valid: Vec<u64>,
     resolution: f64,
 }
 
@@ -426,7 +428,12 @@ impl<const D: usize> VoxelEdt<D> {
             }
         }
         let sqd = limp_tpsm::edt::squared_distance_transform(&occupied, &d);
-        let valid = sqd.iter().map(|&s| s > *clearance_vox2).collect();
+        let mut valid = vec![0u64; sqd.len().div_ceil(64)];
+        for (v, &s) in sqd.iter().enumerate() {
+            if s > *clearance_vox2 {
+                valid[v / 64] |= 1 << (v % 64);
+            }
+        }
         Some(Self {
             lo: to_array(&p.state_bounds.min),
             hi: to_array(&p.state_bounds.max),
@@ -443,7 +450,8 @@ impl<const D: usize> VoxelEdt<D> {
     #[inline]
     #[must_use]
     pub fn valid(&self, p: &[f64; D]) -> bool {
-        in_box(p, &self.lo, &self.hi) && self.valid[self.voxel(p)]
+        let v = self.voxel(p);
+        in_box(p, &self.lo, &self.hi) && (self.valid[v / 64] >> (v % 64)) & 1 == 1
     }
 
     /// The index of the voxel holding `p` (clamped to the map).
@@ -470,7 +478,7 @@ impl<const D: usize> VoxelEdt<D> {
     /// Number of valid voxels.
     #[must_use]
     pub fn valid_voxels(&self) -> usize {
-        self.valid.iter().filter(|&&v| v).count()
+        self.valid.iter().map(|w| w.count_ones() as usize).sum()
     }
 }
 
@@ -479,11 +487,11 @@ impl<const D: usize> ValidityChecker for VoxelEdt<D> {
         p.len() == D && self.valid(&to_array(p))
     }
 
-    /// Starts loading the table entry of `p` (the table is larger than the caches).
+    /// Starts loading the table word of `p` (the table is larger than the L1 cache).
     fn prefetch(&self, p: &[f64]) {
         #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
         if p.len() == D
-            && let Some(entry) = self.valid.get(self.voxel(&to_array(p)))
+            && let Some(entry) = self.valid.get(self.voxel(&to_array(p)) / 64)
         {
             safe_arch::prefetch_t0(entry);
         }
