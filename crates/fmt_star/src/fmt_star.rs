@@ -414,9 +414,9 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         let n = pos.len();
         let mut status = vec![UNVISITED; n];
         // Cost-to-come of OPEN nodes, infinity for every other node (one load decides
-        // both "is open" and the bound used to skip the distance).
+        // both "is open" and the bound used to skip the distance). The cost of a node is
+        // final when it joins the open set, and only read while it is open.
         let mut open_cost = vec![f64::INFINITY; n];
-        let mut cost = vec![f64::INFINITY; n];
         let mut parent = vec![NONE; n];
         let mut nb: Vec<(u32, u32)> = vec![(NONE, 0); n];
         // Key of the farthest of the k nearest neighbours of each node (see neighbors).
@@ -426,7 +426,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         // The parent whose edge to each node last failed its motion check.
         let mut failed = vec![NONE; if cfg.cache_collision_checks { n } else { 0 }];
         let mut heap: BinaryHeap<HeapItem> = BinaryHeap::new();
-        let mut new_open: Vec<u32> = Vec::new();
+        let mut new_open: Vec<(u32, f64)> = Vec::new();
 
         // In k-nearest mode every list has `want` entries, and a node's list is dead once
         // the node is closed (closed nodes are neither expanded nor connected again): its
@@ -488,7 +488,6 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             }
         };
         status[start_idx] = OPEN;
-        cost[start_idx] = 0.0;
         open_cost[start_idx] = 0.0;
         let mut z = start_idx;
         let mut iterations = 0u64;
@@ -504,7 +503,7 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 return plan(
                     PlanOutcome::Exact {
                         path,
-                        cost: cost[z],
+                        cost: open_cost[z],
                     },
                     stats,
                 );
@@ -582,21 +581,20 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                 }
                 stats.collision_checks += 1;
                 if self.checker.check_motion(&pos[best_y as usize], &px) {
-                    cost[x] = best;
                     parent[x] = best_y;
                     status[x] = NEW_OPEN;
                     #[allow(clippy::cast_possible_truncation, reason = "n < 2^32")]
-                    new_open.push(x as u32);
+                    new_open.push((x as u32, best));
                 } else if let Some(f) = failed.get_mut(x) {
                     *f = best_y;
                 }
             }
-            for &x in &new_open {
+            for &(x, cost) in &new_open {
                 let x = x as usize;
                 status[x] = OPEN;
-                open_cost[x] = cost[x];
+                open_cost[x] = cost;
                 #[allow(clippy::cast_possible_truncation, reason = "n < 2^32")]
-                heap.push(HeapItem::new(cost[x] + heuristic(&pos[x]), x as u32));
+                heap.push(HeapItem::new(cost + heuristic(&pos[x]), x as u32));
             }
             new_open.clear();
             status[z] = CLOSED;

@@ -490,10 +490,11 @@ impl<const D: usize> Grid<D> {
         }
         // The k nearest of the other points.
         let want = k.min(n - 1);
-        // At most n points are kept, so buffers of n keys never overflow.
+        // At most n points are kept, so buffers of n keys never overflow. Zeroed
+        // allocations: their pages are only touched (faulted in) as far as they are used.
         if scratch.buf.len() < n {
-            scratch.buf.resize(n, 0);
-            scratch.side.resize(n, 0);
+            scratch.buf = vec![0; n];
+            scratch.side = vec![0; n];
         }
         let buf = &mut scratch.buf[..];
         let qf: [f32; D] = std::array::from_fn(|a| self.coords[a][i]);
