@@ -9,9 +9,12 @@
 //!   exact squared EDT (`limp_tpsm::edt`), and a precomputed valid-voxel table.
 //!
 //! Motions are checked at interior states spaced at most `edge_check_resolution` apart
-//! (OMPL's `DiscreteMotionValidator`), in bisection order.
+//! (OMPL's `DiscreteMotionValidator`), in bisection order. Both offer FMT* sampling cells
+//! (blocks of 4 fine cells or voxels per axis that are not wholly invalid), so that fewer
+//! draws are rejected: 13,039 -> 6,079 draws for 5,000 samples on 2d_boxes200 (seed 1),
+//! 22,341 -> 11,089 on 3d_voxel_boxes80.
 
-use limp_fmt_star::{ValidityChecker, check_motion_discrete};
+use limp_fmt_star::{SamplingCells, ValidityChecker, check_motion_discrete};
 
 use crate::problem::{Aabb, Collision, Problem};
 
@@ -68,6 +71,62 @@ pub struct DiscBoxes<const D: usize> {
     cell_boxes: Vec<u32>,
     resolution: f64,
     fine: FineCells<D>,
+    sampling: Option<SamplingCells>,
+}
+
+/// Fine cells (voxels) per axis of a sampling cell: a sampling cell is left out when all
+/// its fine cells (voxels) are wholly invalid.
+const SAMPLING_BLOCK: usize = 4;
+
+/// The sampling cells of a grid from `origin` with cells of side `cell` and `dims`: the
+/// blocks of `block` cells per axis of which `keep` holds for some cell (by index), or
+/// `None` if the blocks do not fit `u16` coordinates.
+fn blocks_with<const D: usize>(
+    origin: &[f64; D],
+    cell: f64,
+    dims: &[usize; D],
+    strides: &[usize; D],
+    block: usize,
+    keep: impl Fn(usize) -> bool,
+) -> Option<SamplingCells> {
+    let bdims: [usize; D] = std::array::from_fn(|k| dims[k].div_ceil(block));
+    if bdims.iter().any(|&b| b > usize::from(u16::MAX)) {
+        return None;
+    }
+    let mut coords = Vec::new();
+    let mut b = [0usize; D];
+    'blocks: loop {
+        let lo: [usize; D] = std::array::from_fn(|k| b[k] * block);
+        let hi: [usize; D] = std::array::from_fn(|k| (lo[k] + block).min(dims[k]));
+        let mut c = lo;
+        let any = 'cells: loop {
+            if keep((0..D).map(|k| c[k] * strides[k]).sum()) {
+                break true;
+            }
+            for k in 0..D {
+                c[k] += 1;
+                if c[k] < hi[k] {
+                    continue 'cells;
+                }
+                c[k] = lo[k];
+            }
+            break false;
+        };
+        if any {
+            #[allow(clippy::cast_possible_truncation, reason = "checked to fit u16")]
+            coords.extend(b.iter().map(|&v| v as u16));
+        }
+        for k in 0..D {
+            b[k] += 1;
+            if b[k] < bdims[k] {
+                continue 'blocks;
+            }
+            b[k] = 0;
+        }
+        break;
+    }
+    #[allow(clippy::cast_precision_loss, reason = "small")]
+    SamplingCells::new(origin.to_vec(), cell * block as f64, coords)
 }
 
 /// A fine cell whose states are all valid.
@@ -80,6 +139,7 @@ const MIXED: u8 = 2;
 /// The fine grid of [`DiscBoxes`]: per cell [`FREE`], [`BLOCKED`] or [`MIXED`].
 #[derive(Debug, Clone)]
 struct FineCells<const D: usize> {
+    cell: f64,
     inv_cell: f64,
     dims: [usize; D],
     strides: [usize; D],
@@ -138,6 +198,14 @@ fn axis_cell(x: f64, lo: f64, inv_cell: f64, dims: usize) -> usize {
 }
 
 impl<const D: usize> FineCells<D> {
+    /// The blocks of `block` cells per axis (from `lo`) that are not wholly blocked: every
+    /// valid state lies in one (a state in a blocked cell is invalid).
+    fn sampling_cells(&self, lo: &[f64; D], block: usize) -> Option<SamplingCells> {
+        blocks_with(lo, self.cell, &self.dims, &self.strides, block, |c| {
+            self.class[c] != BLOCKED
+        })
+    }
+
     /// Classifies the cells of side about `cell` over `[lo, hi]` against `boxes` and the
     /// squared radius `r2`. A cell is enlarged by a relative `1e-9` before it is
     /// classified, and the comparisons keep a relative `1e-9` from `r2`, so that a state
@@ -201,6 +269,7 @@ impl<const D: usize> FineCells<D> {
             }
         }
         Self {
+            cell,
             inv_cell,
             dims,
             strides,
@@ -262,6 +331,7 @@ impl<const D: usize> DiscBoxes<D> {
         // Fine cells of an eighth of the coarse side (measured on 2d_boxes200: 4 % of
         // them mixed; a quarter or a sixteenth of the side were no faster).
         let fine = FineCells::new(&lo, &hi, cell / 8.0, r2, &boxes);
+        let sampling = fine.sampling_cells(&lo, SAMPLING_BLOCK);
         Self {
             lo,
             hi,
@@ -275,6 +345,7 @@ impl<const D: usize> DiscBoxes<D> {
             cell_boxes,
             resolution,
             fine,
+            sampling,
         }
     }
 
@@ -337,6 +408,10 @@ impl<const D: usize> ValidityChecker for DiscBoxes<D> {
         let mut s = [0.0; D];
         check_motion_discrete(a, b, self.resolution, &mut s, |q| self.valid(&to_array(q)))
     }
+
+    fn sampling_cells(&self) -> Option<&SamplingCells> {
+        self.sampling.as_ref()
+    }
 }
 
 /// "voxel_edt": the valid-voxel table of a voxel map with a clearance threshold.
@@ -352,6 +427,7 @@ pub struct VoxelEdt<const D: usize> {
     /// that a 200 x 200 x 60 map's table, 300 KB, fits the L2 cache).
     valid: Vec<u64>,
     resolution: f64,
+    sampling: Option<SamplingCells>,
 }
 
 impl<const D: usize> VoxelEdt<D> {
@@ -434,15 +510,30 @@ impl<const D: usize> VoxelEdt<D> {
                 valid[v / 64] |= 1 << (v % 64);
             }
         }
+        let (lo, hi): ([f64; D], [f64; D]) =
+            (to_array(&p.state_bounds.min), to_array(&p.state_bounds.max));
+        // States beyond the map take the nearest edge voxel's answer, so blocks of voxels
+        // hold every valid state only if the bounds lie inside the map.
+        #[allow(clippy::cast_precision_loss, reason = "small")]
+        let inside =
+            (0..D).all(|k| lo[k] >= origin[k] && hi[k] <= origin[k] + d[k] as f64 * *resolution);
+        let sampling = inside
+            .then(|| {
+                blocks_with(&origin, *resolution, &d, &strides, SAMPLING_BLOCK, |v| {
+                    (valid[v / 64] >> (v % 64)) & 1 == 1
+                })
+            })
+            .flatten();
         Some(Self {
-            lo: to_array(&p.state_bounds.min),
-            hi: to_array(&p.state_bounds.max),
+            lo,
+            hi,
             origin,
             inv_res: 1.0 / resolution,
             dims: d,
             strides,
             valid,
             resolution: p.edge_check_resolution,
+            sampling,
         })
     }
 
@@ -502,5 +593,9 @@ impl<const D: usize> ValidityChecker for VoxelEdt<D> {
     fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {
         let mut s = [0.0; D];
         check_motion_discrete(a, b, self.resolution, &mut s, |q| self.valid(&to_array(q)))
+    }
+
+    fn sampling_cells(&self) -> Option<&SamplingCells> {
+        self.sampling.as_ref()
     }
 }

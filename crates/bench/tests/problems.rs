@@ -68,6 +68,7 @@ fn disc_boxes_fine_cells_are_exact_at_the_clearance_boundary() {
     for name in ["2d_boxes10_seed1.json", "2d_boxes200_seed1.json"] {
         let p = load(name);
         let c = DiscBoxes::<2>::from_problem(&p);
+        let cells = c.sampling_cells().unwrap();
         let r = p.robot_radius;
         let mut differ = [0usize; 2];
         for o in &p.obstacles {
@@ -96,6 +97,8 @@ fn disc_boxes_fine_cells_are_exact_at_the_clearance_boundary() {
                     let q = [a[0] + dir[0] * r * (1.0 + t), a[1] + dir[1] * r * (1.0 + t)];
                     let brute = c.valid_brute_force(&q);
                     assert_eq!(c.valid(&q), brute, "{name} {q:?}");
+                    // Every valid state lies in a sampling cell.
+                    assert!(!brute || cells.contains(&q), "{name} {q:?}");
                     differ[usize::from(brute)] += 1;
                 }
             }
@@ -131,8 +134,10 @@ proptest! {
                                               cell in 0.05..1.0f64,
                                               pts in prop::collection::vec(prop::array::uniform2(-0.2..4.2f64), 300)) {
         let c = DiscBoxes::<2>::new([0.0; 2], [4.0; 2], r, &boxes, 0.05, cell);
+        let cells = c.sampling_cells().unwrap();
         for q in &pts {
             prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
+            prop_assert!(!c.valid(q) || cells.contains(q), "{:?}", q);
         }
     }
     #[test]
@@ -140,8 +145,10 @@ proptest! {
                                               cell in 0.1..1.0f64,
                                               pts in prop::collection::vec(prop::array::uniform3(-0.2..4.2f64), 300)) {
         let c = DiscBoxes::<3>::new([0.0; 3], [4.0; 3], r, &boxes, 0.05, cell);
+        let cells = c.sampling_cells().unwrap();
         for q in &pts {
             prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
+            prop_assert!(!c.valid(q) || cells.contains(q), "{:?}", q);
         }
     }
 }
@@ -180,6 +187,7 @@ fn voxel_edt_matches_brute_force_on_a_small_map() {
         clearance_vox2: 2.0,
     };
     let c = VoxelEdt::<3>::from_problem(&p).unwrap();
+    let cells = c.sampling_cells().unwrap();
     let center = |i: usize| 0.25 * (i as f64 + 0.5);
     let occupied = |x: f64, y: f64, z: f64| {
         p.obstacles.iter().any(|o| {
@@ -217,6 +225,7 @@ fn voxel_edt_matches_brute_force_on_a_small_map() {
                     .min()
                     .unwrap();
                 assert_eq!(c.is_valid(&p3), in_bounds && sqd > 2, "voxel {i} {j} {k}");
+                assert!(!c.is_valid(&p3) || cells.contains(&p3), "voxel {i} {j} {k}");
                 checked += 1;
             }
         }

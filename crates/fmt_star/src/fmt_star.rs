@@ -2,8 +2,9 @@
 //! a Fast Marching Sampling-Based Method for Optimal Motion Planning in Many Dimensions",
 //! IJRR 34(7), 2015), Alg. 1-2, with OMPL's `FMT` options.
 //!
-//! FMT* draws `n` valid samples at once and grows a tree outward in order of cost-to-come,
-//! like a fast-marching wavefront. Expanding the cheapest open node `z`, every unvisited
+//! FMT* draws `n` valid samples at once (uniformly, from the bounds or from the cells the
+//! checker says hold every valid state, [`ValidityChecker::sampling_cells`]) and grows a
+//! tree outward in order of cost-to-come, like a fast-marching wavefront. Expanding the cheapest open node `z`, every unvisited
 //! neighbour `x` of `z` picks the open neighbour `y` of *its own* neighbourhood that
 //! minimises `cost(y) + |yx|` and only that one edge is collision-checked ("lazy"): if it
 //! collides, `x` stays unvisited and may connect later. Nodes connected during one
@@ -33,7 +34,7 @@ use crate::postprocess::shortcut;
 use crate::smooth::{SmoothingConfig, smooth};
 use crate::space::StateSpace;
 use crate::termination::Termination;
-use crate::validity::ValidityChecker;
+use crate::validity::{SamplingCells, ValidityChecker};
 
 /// FMT* settings; the fields mirror OMPL's `FMT` setters.
 #[derive(Debug, Clone, PartialEq)]
@@ -308,23 +309,34 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
             .num_samples
             .saturating_mul(cfg.max_attempts_factor.max(1));
         let mut attempts = 0usize;
-        // Draws are made SAMPLE_LOOKAHEAD ahead of their check, each announced to the
-        // checker then, so that look-ups that miss the cache overlap; the draws and the
-        // order of the checks are those of drawing one at a time (the generator is not
-        // used after sampling).
-        let mut ahead: [[f64; D]; SAMPLE_LOOKAHEAD] = std::array::from_fn(|_| {
-            let p = self.space.sample_uniform(&mut rng);
+        // Draws come from the checker's sampling cells when it has some (uniform over
+        // the valid states all the same; a draw outside the bounds is rejected), else
+        // from the bounds. They are made SAMPLE_LOOKAHEAD ahead of their check, each
+        // announced to the checker then, so that look-ups that miss the cache overlap;
+        // the draws and the order of the checks are those of drawing one at a time (the
+        // generator is not used after sampling).
+        let cells = self.checker.sampling_cells().filter(|c| c.dim() == D);
+        let (lo, hi) = self.space.bounds();
+        let draw = |rng: &mut ChaCha8Rng| {
+            let p = match cells {
+                Some(cells) => {
+                    let mut p = [0.0; D];
+                    cells.draw(rng, &mut p);
+                    p
+                }
+                None => self.space.sample_uniform(rng),
+            };
             self.checker.prefetch(&p);
             p
-        });
+        };
+        let mut ahead: [[f64; D]; SAMPLE_LOOKAHEAD] = std::array::from_fn(|_| draw(&mut rng));
         let mut next = 0;
         while stats.samples < cfg.num_samples && attempts < max_attempts {
-            let fresh = self.space.sample_uniform(&mut rng);
-            self.checker.prefetch(&fresh);
-            let p = std::mem::replace(&mut ahead[next], fresh);
+            let p = std::mem::replace(&mut ahead[next], draw(&mut rng));
             next = (next + 1) % SAMPLE_LOOKAHEAD;
             attempts += 1;
-            if self.checker.is_valid(&p) {
+            let inside = cells.is_none() || (0..D).all(|k| p[k] >= lo[k] && p[k] <= hi[k]);
+            if inside && self.checker.is_valid(&p) {
                 points.push(p);
                 stats.samples += 1;
             }
@@ -335,7 +347,8 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         }
         stats.sample_attempts = attempts;
         let n = points.len();
-        let measure = self.space.measure();
+        // The volume the draws were spread over.
+        let measure = cells.map_or_else(|| self.space.measure(), SamplingCells::volume);
         #[allow(clippy::cast_precision_loss, reason = "counts far below 2^52")]
         let free_volume = cfg
             .free_space_volume
@@ -361,7 +374,6 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
         } else {
             radius
         };
-        let (lo, hi) = self.space.bounds();
         let cell = if cfg.nearest_k {
             r_k * CELL_FRACTION[D.min(CELL_FRACTION.len() - 1)]
         } else {
@@ -704,6 +716,63 @@ mod tests {
         // Each draw was announced SAMPLE_LOOKAHEAD draws before its check.
         assert_eq!(&announced[..draws.len()], draws);
         assert_eq!(announced.len(), draws.len() + SAMPLE_LOOKAHEAD);
+    }
+
+    /// Valid on the left half of the unit square, which its sampling cells cover.
+    struct LeftHalf {
+        cells: SamplingCells,
+        checked: std::cell::RefCell<Vec<[f64; 2]>>,
+    }
+    impl ValidityChecker for LeftHalf {
+        fn is_valid(&self, p: &[f64]) -> bool {
+            self.checked.borrow_mut().push([p[0], p[1]]);
+            (0.0..0.5).contains(&p[0]) && (0.0..=1.0).contains(&p[1])
+        }
+        fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {
+            self.is_valid(a) && self.is_valid(b)
+        }
+        fn sampling_cells(&self) -> Option<&SamplingCells> {
+            Some(&self.cells)
+        }
+    }
+
+    #[test]
+    fn samples_are_drawn_from_the_checkers_sampling_cells() {
+        // The two left columns of cells of side 0.25 from y = -0.25: five rows, the first
+        // outside the bounds (its draws are rejected without a check).
+        let coords = (0..5u16).flat_map(|j| [0, j, 1, j]).collect();
+        let cells = SamplingCells::new(vec![0.0, -0.25], 0.25, coords).unwrap();
+        let checker = LeftHalf {
+            cells,
+            checked: std::cell::RefCell::default(),
+        };
+        let config = FmtStarConfig {
+            num_samples: 800,
+            seed: 4,
+            ..FmtStarConfig::default()
+        };
+        let space = EuclideanSpace::new([0.0; 2], [1.0; 2]);
+        let planner = FmtStar::new(config, space, checker).unwrap();
+        let goal = GoalBall {
+            center: [0.4, 0.9],
+            radius: 0.05,
+        };
+        let plan = planner.solve(&[0.1, 0.1], &goal, &Termination::never());
+        assert!(plan.outcome.is_exact());
+        let checked = planner.checker().checked.borrow();
+        let draws = &checked[2..2 + plan.stats.samples];
+        assert!(draws.iter().all(|p| planner.checker().cells.contains(p)));
+        assert!(draws.iter().all(|p| (0.0..=1.0).contains(&p[1])));
+        // A fifth of the draws fell in the row outside the bounds (800 / 4 = 200 expected);
+        // the free volume estimate (the cells' volume times the share of valid draws)
+        // stays near 1/2.
+        let rejected = plan.stats.sample_attempts - plan.stats.samples;
+        assert!(rejected > 140 && rejected < 260, "{rejected}");
+        assert!(
+            (plan.stats.free_volume - 0.5).abs() < 0.05,
+            "{}",
+            plan.stats.free_volume
+        );
     }
 
     #[test]

@@ -53,4 +53,4 @@ pub use postprocess::{path_length, shortcut};
 pub use smooth::{Smoothed, SmoothingConfig, smooth};
 pub use space::{EuclideanSpace, StateSpace, euclidean, squared_euclidean};
 pub use termination::Termination;
-pub use validity::{DiscreteMotionChecker, ValidityChecker, check_motion_discrete};
+pub use validity::{DiscreteMotionChecker, SamplingCells, ValidityChecker, check_motion_discrete};

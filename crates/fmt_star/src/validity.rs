@@ -26,6 +26,105 @@ pub trait ValidityChecker {
     /// needs. [`crate::FmtStar`] announces each sample a few draws before checking it.
     /// The default does nothing.
     fn prefetch(&self, _p: &[f64]) {}
+
+    /// Grid cells that hold every valid state, if the checker knows such a set smaller
+    /// than the bounds (the cells of a map that are not wholly occupied): [`crate::FmtStar`]
+    /// then draws its samples uniformly from these cells instead of the whole bounds,
+    /// which is still uniform over the valid states, with fewer draws rejected. The
+    /// default, `None`, draws from the bounds.
+    fn sampling_cells(&self) -> Option<&SamplingCells> {
+        None
+    }
+}
+
+/// Equal grid cells outside of which no state is valid (see
+/// [`ValidityChecker::sampling_cells`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SamplingCells {
+    origin: Vec<f64>,
+    cell: f64,
+    coords: Vec<u16>,
+}
+
+impl SamplingCells {
+    /// The cells of side `cell` whose lower corners are `origin + cell * c` for the
+    /// integer coordinates `c` in `coords` (`origin.len()` per cell), or `None` if the side
+    /// is not finite and positive, `coords` does not hold whole cells, or it holds none.
+    #[must_use]
+    pub fn new(origin: Vec<f64>, cell: f64, coords: Vec<u16>) -> Option<Self> {
+        let dim = origin.len();
+        (cell.is_finite()
+            && cell > 0.0
+            && dim > 0
+            && !coords.is_empty()
+            && coords.len().is_multiple_of(dim))
+        .then_some(Self {
+            origin,
+            cell,
+            coords,
+        })
+    }
+
+    /// The dimension of the cells.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.origin.len()
+    }
+
+    /// Number of cells.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.coords.len() / self.dim()
+    }
+
+    /// Whether there are no cells (never, by construction).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.coords.is_empty()
+    }
+
+    /// Total volume of the cells.
+    #[must_use]
+    pub fn volume(&self) -> f64 {
+        #[allow(
+            clippy::cast_precision_loss,
+            clippy::cast_possible_truncation,
+            clippy::cast_possible_wrap,
+            reason = "small counts and dimensions"
+        )]
+        let v = self.len() as f64 * self.cell.powi(self.dim() as i32);
+        v
+    }
+
+    /// The integer coordinates of cell `i`.
+    #[must_use]
+    pub fn coords(&self, i: usize) -> &[u16] {
+        &self.coords[i * self.dim()..(i + 1) * self.dim()]
+    }
+
+    /// A state drawn uniformly from the cells (a cell uniformly, then a state uniformly in
+    /// it), written to `p` (of the cells' dimension).
+    pub fn draw(&self, rng: &mut impl rand::Rng, p: &mut [f64]) {
+        let i = rng.random_range(0..self.len());
+        for ((v, &o), &c) in p.iter_mut().zip(&self.origin).zip(self.coords(i)) {
+            let u: f64 = rng.random();
+            *v = o + (f64::from(c) + u) * self.cell;
+        }
+    }
+
+    /// Whether `p` lies in one of the cells (by a scan over them; for tests).
+    #[must_use]
+    pub fn contains(&self, p: &[f64]) -> bool {
+        (0..self.len()).any(|i| {
+            p.iter()
+                .zip(&self.origin)
+                .zip(self.coords(i))
+                .all(|((&x, &o), &c)| {
+                    let lo = o + f64::from(c) * self.cell;
+                    x >= lo && x <= lo + self.cell
+                })
+        })
+    }
 }
 
 impl<T: ValidityChecker + ?Sized> ValidityChecker for &T {
@@ -40,6 +139,9 @@ impl<T: ValidityChecker + ?Sized> ValidityChecker for &T {
     }
     fn prefetch(&self, p: &[f64]) {
         (**self).prefetch(p);
+    }
+    fn sampling_cells(&self) -> Option<&SamplingCells> {
+        (**self).sampling_cells()
     }
 }
 
@@ -236,5 +338,33 @@ mod tests {
         };
         assert!(!c.check_motion(&[0.0, 0.0], &[1.0, 0.0]));
         assert!(c.check_motion(&[0.0, 0.0], &[0.4, 0.0]));
+    }
+
+    #[test]
+    fn sampling_cells_are_validated_and_drawn_from_uniformly() {
+        assert!(SamplingCells::new(vec![0.0; 2], 0.5, vec![]).is_none());
+        assert!(SamplingCells::new(vec![0.0; 2], 0.5, vec![1, 2, 3]).is_none());
+        assert!(SamplingCells::new(vec![0.0; 2], 0.0, vec![1, 2]).is_none());
+        assert!(SamplingCells::new(vec![0.0; 2], f64::NAN, vec![1, 2]).is_none());
+        assert!(SamplingCells::new(vec![], 1.0, vec![1, 2]).is_none());
+        // Two cells of side 0.5 at (1, 0) and (3, 2) from the origin (-1, 1).
+        let cells = SamplingCells::new(vec![-1.0, 1.0], 0.5, vec![1, 0, 3, 2]).unwrap();
+        assert_eq!((cells.dim(), cells.len()), (2, 2));
+        assert!((cells.volume() - 0.5).abs() < 1e-15);
+        assert_eq!(cells.coords(1), &[3, 2]);
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+        let mut first = 0;
+        let mut p = [0.0; 2];
+        for _ in 0..4000 {
+            cells.draw(&mut rng, &mut p);
+            assert!(cells.contains(&p), "{p:?}");
+            let in_first = (-0.5..=0.0).contains(&p[0]) && (1.0..=1.5).contains(&p[1]);
+            let in_second = (0.5..=1.0).contains(&p[0]) && (2.0..=2.5).contains(&p[1]);
+            assert!(in_first != in_second, "{p:?}");
+            first += usize::from(in_first);
+        }
+        // Each cell gets half of the draws (binomial: 2000 +- 32 at one sigma).
+        assert!((1850..=2150).contains(&first), "{first}");
+        assert!(!cells.contains(&[0.2, 1.2]));
     }
 }
