@@ -16,8 +16,8 @@
 use limp_automaton::{Letter, StateId, TaskAutomaton};
 use limp_crd::Grounder;
 use limp_fmt_star::{
-    EuclideanSpace, FmtStar, FmtStarConfig, GoalRegion, Termination, ValidityChecker, path_length,
-    shortcut,
+    EuclideanSpace, FmtStar, FmtStarConfig, GoalRegion, SamplingCells, Termination,
+    ValidityChecker, path_length, shortcut,
 };
 use limp_ltl::{Atom, Formula};
 use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc, Tpsm};
@@ -679,6 +679,7 @@ impl Search<'_, '_> {
                 dilate(&violate, &mut blocked, grid.dims(), dilation);
             }
             let free_cells = blocked.iter().filter(|b| !**b).count();
+            let sampling = free_sampling_cells(grid, &blocked, start_index);
             let mut samples = self.config.samples;
             loop {
                 if self.navigation_calls >= self.config.max_navigation_calls {
@@ -697,6 +698,7 @@ impl Search<'_, '_> {
                     start_index,
                     step: self.config.trace_step,
                     nx,
+                    sampling: sampling.as_ref(),
                 };
                 let fmt_config = FmtStarConfig {
                     num_samples: samples,
@@ -945,13 +947,31 @@ fn dilate(source: &[bool], out: &mut [bool], dims: [usize; 2], radius: usize) {
 }
 
 /// Validity for FMT*: a point is valid when its cell is not blocked (obstacle for the
-/// footprint, or a TPSM violation); the start cell is always valid.
+/// footprint, or a TPSM violation); the start cell is always valid. The free cells are
+/// FMT*'s sampling cells, so that no draw is wasted on a blocked cell.
 struct TpsmChecker<'a> {
     grid: &'a NavGrid,
     blocked: &'a [bool],
     start_index: usize,
     step: f64,
     nx: usize,
+    sampling: Option<&'a SamplingCells>,
+}
+
+/// The cells of `grid` that `blocked` leaves free, and the start cell (always valid), as
+/// FMT* sampling cells (`None` if the grid is too large for `u16` cell coordinates).
+fn free_sampling_cells(grid: &NavGrid, blocked: &[bool], start: usize) -> Option<SamplingCells> {
+    let [nx, ny] = grid.dims();
+    if u16::try_from(nx).is_err() || u16::try_from(ny).is_err() {
+        return None;
+    }
+    #[allow(clippy::cast_possible_truncation, reason = "both dims fit u16")]
+    let coords = (0..nx * ny)
+        .filter(|&i| i == start || !blocked.get(i).copied().unwrap_or(true))
+        .flat_map(|i| [(i % nx) as u16, (i / nx) as u16])
+        .collect();
+    let origin = grid.origin();
+    SamplingCells::new(vec![origin.x, origin.y], grid.resolution(), coords)
 }
 
 impl TpsmChecker<'_> {
@@ -974,6 +994,10 @@ impl ValidityChecker for TpsmChecker<'_> {
         }
         samples(Point2::new(a[0], a[1]), Point2::new(b[0], b[1]), self.step)
             .all(|p| self.valid_point(p))
+    }
+
+    fn sampling_cells(&self) -> Option<&SamplingCells> {
+        self.sampling
     }
 }
 
@@ -1019,5 +1043,46 @@ impl GoalRegion<2> for CellGoal<'_> {
 
     fn representatives(&self) -> Vec<[f64; 2]> {
         self.representatives.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every state the navigation checker accepts lies in its sampling cells, which are
+    /// the free cells and the start cell.
+    #[test]
+    fn sampling_cells_hold_every_valid_state() {
+        let (nx, ny) = (37, 23);
+        let grid =
+            NavGrid::from_occupancy(Point2::new(-1.0, 2.0), 0.1, [nx, ny], &vec![false; nx * ny])
+                .unwrap();
+        let blocked: Vec<bool> = (0..nx * ny).map(|i| (i * 7919) % 5 < 2).collect();
+        let start = (0..nx * ny).find(|&i| blocked[i]).unwrap();
+        let cells = free_sampling_cells(&grid, &blocked, start).unwrap();
+        assert_eq!(cells.len(), blocked.iter().filter(|b| !**b).count() + 1);
+        let checker = TpsmChecker {
+            grid: &grid,
+            blocked: &blocked,
+            start_index: start,
+            step: 0.05,
+            nx,
+            sampling: Some(&cells),
+        };
+        let mut valid = 0;
+        for a in 0..400 {
+            for b in 0..250 {
+                let p = [
+                    -1.0 + 3.7 * f64::from(a) / 400.0,
+                    2.0 + 2.3 * f64::from(b) / 250.0,
+                ];
+                if checker.is_valid(&p) {
+                    valid += 1;
+                    assert!(cells.contains(&p), "{p:?}");
+                }
+            }
+        }
+        assert!(valid > 40_000, "{valid}");
     }
 }
