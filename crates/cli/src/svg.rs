@@ -165,8 +165,9 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
 
     // Labels: the plan's targets, then its other referents, then the rest; a label that
     // would overlap a placed one, a badge or the start is left out (its object keeps its
-    // tooltip).
-    let mut taken: Vec<LabelBox> = placed
+    // tooltip). A target's label also tries places further out and, failing those, may
+    // cover a badge or the start label (never another label): every target is named.
+    let mut marks: Vec<LabelBox> = placed
         .iter()
         .map(|c| [c[0] - 10.0, c[1] - 10.0, c[0] + 10.0, c[1] + 10.0])
         .collect();
@@ -177,7 +178,8 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
         sx + 8.0,
         sy + 18.0
     );
-    taken.push([sx + 8.0, sy + 8.0, sx + 8.0 + 5.0 * LABEL_CHAR, sy + 20.0]);
+    marks.push([sx + 8.0, sy + 8.0, sx + 8.0 + 5.0 * LABEL_CHAR, sy + 20.0]);
+    let mut taken: Vec<LabelBox> = Vec::new();
     let mut order: Vec<_> = scene.objects().iter().collect();
     order.sort_by_key(|o| {
         (
@@ -189,13 +191,40 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
         let important = targets.contains(&obj.id.as_str());
         #[allow(clippy::cast_precision_loss, reason = "short labels")]
         let half = obj.label.chars().count() as f64 * LABEL_CHAR / 2.0;
-        let cx = x(obj.center.x).clamp(MARGIN + half + EDGE, MARGIN + map_w - half - EDGE);
+        let at = |dx: f64| {
+            (x(obj.center.x) + dx).clamp(MARGIN + half + EDGE, MARGIN + map_w - half - EDGE)
+        };
         let base = y(obj.center.y) - 4.0;
-        let candidates = [base, base + 14.0, base - 12.0];
-        let Some(ty) = candidates.into_iter().find(|&ty| {
+        let mut candidates = vec![
+            (at(0.0), base),
+            (at(0.0), base + 14.0),
+            (at(0.0), base - 12.0),
+        ];
+        if important {
+            for dy in [26.0, -24.0] {
+                candidates.push((at(0.0), base + dy));
+            }
+            for dx in [-(half + 14.0), half + 14.0] {
+                for dy in [0.0, 14.0, -12.0] {
+                    candidates.push((at(dx), base + dy));
+                }
+            }
+        }
+        let fits = |&(cx, ty): &(f64, f64), avoid_marks: bool| {
             let bx = [cx - half, ty - 9.0, cx + half, ty + 2.0];
-            bx[1] >= MARGIN && bx[3] <= MARGIN + map_h && !taken.iter().any(|t| overlaps(t, &bx))
-        }) else {
+            bx[1] >= MARGIN
+                && bx[3] <= MARGIN + map_h
+                && !taken.iter().any(|t| overlaps(t, &bx))
+                && !(avoid_marks && marks.iter().any(|t| overlaps(t, &bx)))
+        };
+        let spot = candidates.iter().find(|c| fits(c, true)).or_else(|| {
+            if important {
+                candidates.iter().find(|c| fits(c, false))
+            } else {
+                None
+            }
+        });
+        let Some(&(cx, ty)) = spot else {
             continue;
         };
         taken.push([cx - half, ty - 9.0, cx + half, ty + 2.0]);
