@@ -90,10 +90,22 @@ def test_each_navigation_step_has_a_tpsm_consistent_with_the_scene(planned) -> N
                 ), (k, i)
                 assert to_sofa > theta - half_diag
         assert goal_count > 0
-        # The path ends in the goal region.
+        # The path ends where the subgoal holds: a walk toward a `near` target stops at the
+        # first state within θ of it (exactly, so on the goal region's edge), a walk to a
+        # skill ends in the goal region. Either way the end's cell is a goal cell or
+        # borders one.
         end = step["path"][-1]
-        i = int((end[1] - oy) / res) * nx + int((end[0] - ox) / res)
-        assert grid.data[i * 6 + 1] == 1, f"step {k + 1} does not end in its goal region"
+        assert any(
+            math.hypot(end[0] - centers[t][0], end[1] - centers[t][1]) <= theta + 1e-6
+            for t in targets
+        ), f"step {k + 1} does not end within θ of its target"
+        ex, ey = int((end[0] - ox) / res), int((end[1] - oy) / res)
+        assert any(
+            grid.data[((ey + dy) * nx + ex + dx) * 6 + 1] == 1
+            for dx in (-1, 0, 1)
+            for dy in (-1, 0, 1)
+            if 0 <= ex + dx < nx and 0 <= (ey + dy) * nx + ex + dx < len(grid.data) // 6
+        ), f"step {k + 1} does not end in or beside its goal region"
 
 
 def test_paths_subgoals_and_the_plan_json_are_in_the_file(planned) -> None:
