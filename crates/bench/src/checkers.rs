@@ -548,22 +548,9 @@ impl<const D: usize> VoxelEdt<D> {
     /// The index of the voxel holding `p` (clamped to the map).
     #[inline]
     fn voxel(&self, p: &[f64; D]) -> usize {
-        let mut c = 0usize;
-        for k in 0..D {
-            let x = (p[k] - self.origin[k]) * self.inv_res;
-            #[allow(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "clamped"
-            )]
-            let i = if x <= 0.0 {
-                0
-            } else {
-                (x as usize).min(self.dims[k] - 1)
-            };
-            c += i * self.strides[k];
-        }
-        c
+        (0..D)
+            .map(|k| axis_cell(p[k], self.origin[k], self.inv_res, self.dims[k]) * self.strides[k])
+            .sum()
     }
 
     /// Number of valid voxels.
