@@ -4,12 +4,13 @@
 //!
 //! FMT* draws `n` valid samples at once (uniformly, from the bounds or from the cells the
 //! checker says hold every valid state, [`ValidityChecker::sampling_cells`]) and grows a
-//! tree outward in order of cost-to-come, like a fast-marching wavefront. Expanding the cheapest open node `z`, every unvisited
-//! neighbour `x` of `z` picks the open neighbour `y` of *its own* neighbourhood that
-//! minimises `cost(y) + |yx|` and only that one edge is collision-checked ("lazy"): if it
-//! collides, `x` stays unvisited and may connect later. Nodes connected during one
-//! expansion join the open set afterwards; `z` is closed. The search ends when a goal
-//! node is expanded (its cost is then final) or the open set empties.
+//! tree outward in order of cost-to-come, like a fast-marching wavefront. Expanding the
+//! cheapest open node `z`, every unvisited neighbour `x` of `z` picks the open neighbour
+//! `y` of *its own* neighbourhood that minimises `cost(y) + |yx|` and only that one edge
+//! is collision-checked ("lazy"): if it collides, `x` stays unvisited and may connect
+//! later. Nodes connected during one expansion join the open set afterwards; `z` is
+//! closed. The search ends when a goal node is expanded (its cost is then final) or the
+//! open set empties.
 //!
 //! Neighbourhoods are either the `k_n - 1` nearest nodes (mutual: `x` is connected from
 //! `z` only if `z` is also among the nearest of `x`, as in OMPL) with
@@ -454,37 +455,37 @@ impl<const D: usize, S: StateSpace<D>, V: ValidityChecker> FmtStar<D, S, V> {
                                 (arena, free): (&mut Vec<I>, &mut Vec<u32>),
                                 stats: &mut PlanStats| {
             if nb[i].0 == NONE {
-                let a = if cfg.nearest_k {
+                let (a, len) = if cfg.nearest_k {
                     fresh.clear();
                     kth[i] = grid.knn(i, k, hint, &mut cand, &mut fresh);
-                    match free.pop() {
-                        Some(a) if fresh.len() == want => {
+                    // A dead list's slot if this list fits it, else the arena's end.
+                    let slot = if fresh.len() == want {
+                        free.pop()
+                    } else {
+                        None
+                    };
+                    let a = match slot {
+                        Some(a) => {
                             let a = a as usize;
                             arena[a..a + want].copy_from_slice(&fresh);
                             a
                         }
-                        slot => {
-                            free.extend(slot);
-                            let a = arena.len();
+                        None => {
                             arena.extend_from_slice(&fresh);
-                            a
+                            arena.len() - fresh.len()
                         }
-                    }
+                    };
+                    (a, fresh.len())
                 } else {
                     let a = arena.len();
                     grid.within(&pos, i, radius, arena);
-                    a
+                    (a, arena.len() - a)
                 };
                 #[allow(
                     clippy::cast_possible_truncation,
                     reason = "arena stays below 2^32 entries"
                 )]
                 {
-                    let len = if cfg.nearest_k {
-                        fresh.len()
-                    } else {
-                        arena.len() - a
-                    };
                     nb[i] = (a as u32, (a + len) as u32);
                 }
                 stats.neighborhoods += 1;
