@@ -63,7 +63,6 @@ pub struct DiscBoxes<const D: usize> {
     hi: [f64; D],
     r2: f64,
     boxes: Vec<([f64; D], [f64; D])>,
-    g_lo: [f64; D],
     inv_cell: f64,
     dims: [usize; D],
     strides: [usize; D],
@@ -94,36 +93,27 @@ fn blocks_with<const D: usize>(
         return None;
     }
     let mut coords = Vec::new();
-    let mut b = [0usize; D];
-    'blocks: loop {
+    let (zero, top) = ([0usize; D], bdims.map(|b| b - 1));
+    let mut b = zero;
+    loop {
         let lo: [usize; D] = std::array::from_fn(|k| b[k] * block);
-        let hi: [usize; D] = std::array::from_fn(|k| (lo[k] + block).min(dims[k]));
+        let hi: [usize; D] = std::array::from_fn(|k| (lo[k] + block).min(dims[k]) - 1);
         let mut c = lo;
-        let any = 'cells: loop {
+        let any = loop {
             if keep((0..D).map(|k| c[k] * strides[k]).sum()) {
                 break true;
             }
-            for k in 0..D {
-                c[k] += 1;
-                if c[k] < hi[k] {
-                    continue 'cells;
-                }
-                c[k] = lo[k];
+            if !next_index(&mut c, &lo, &hi) {
+                break false;
             }
-            break false;
         };
         if any {
             #[allow(clippy::cast_possible_truncation, reason = "checked to fit u16")]
             coords.extend(b.iter().map(|&v| v as u16));
         }
-        for k in 0..D {
-            b[k] += 1;
-            if b[k] < bdims[k] {
-                continue 'blocks;
-            }
-            b[k] = 0;
+        if !next_index(&mut b, &zero, &top) {
+            break;
         }
-        break;
     }
     #[allow(clippy::cast_precision_loss, reason = "small")]
     SamplingCells::new(origin.to_vec(), cell * block as f64, coords)
@@ -197,6 +187,25 @@ fn axis_cell(x: f64, lo: f64, inv_cell: f64, dims: usize) -> usize {
     i
 }
 
+/// Steps the grid index `idx` through the box `first..=last` (axis 0 fastest); false
+/// once it has passed the last index.
+fn next_index<const D: usize>(idx: &mut [usize; D], first: &[usize; D], last: &[usize; D]) -> bool {
+    for k in 0..D {
+        if idx[k] < last[k] {
+            idx[k] += 1;
+            return true;
+        }
+        idx[k] = first[k];
+    }
+    false
+}
+
+/// Whether bit `v` of the bit table `words` is set.
+#[inline]
+fn bit(words: &[u64], v: usize) -> bool {
+    (words[v / 64] >> (v % 64)) & 1 == 1
+}
+
 impl<const D: usize> FineCells<D> {
     /// The blocks of `block` cells per axis (from `lo`) that are not wholly blocked: every
     /// valid state lies in one (a state in a blocked cell is invalid).
@@ -236,7 +245,7 @@ impl<const D: usize> FineCells<D> {
             let last: [usize; D] =
                 std::array::from_fn(|k| axis_cell(bhi[k] + r + eps, lo[k], inv_cell, dims[k]));
             let mut idx = first;
-            'cells: loop {
+            loop {
                 let mut clo = [0.0; D];
                 let mut chi = [0.0; D];
                 let mut c = 0;
@@ -258,14 +267,9 @@ impl<const D: usize> FineCells<D> {
                     }
                     class[c] = if far < inside { BLOCKED } else { MIXED };
                 }
-                for k in 0..D {
-                    idx[k] += 1;
-                    if idx[k] <= last[k] {
-                        continue 'cells;
-                    }
-                    idx[k] = first[k];
+                if !next_index(&mut idx, &first, &last) {
+                    break;
                 }
-                break;
             }
         }
         Self {
@@ -300,9 +304,10 @@ impl<const D: usize> DiscBoxes<D> {
         let r2 = radius * radius;
         let mut cell_start = Vec::with_capacity(total + 1);
         let mut cell_boxes = Vec::new();
-        let mut idx = [0usize; D];
+        let (zero, top) = ([0usize; D], dims.map(|d| d - 1));
+        let mut idx = zero;
         cell_start.push(0);
-        for _ in 0..total {
+        loop {
             let mut clo = [0.0; D];
             let mut chi = [0.0; D];
             for k in 0..D {
@@ -320,12 +325,8 @@ impl<const D: usize> DiscBoxes<D> {
             }
             #[allow(clippy::cast_possible_truncation, reason = "few boxes per cell")]
             cell_start.push(cell_boxes.len() as u32);
-            for k in 0..D {
-                idx[k] += 1;
-                if idx[k] < dims[k] {
-                    break;
-                }
-                idx[k] = 0;
+            if !next_index(&mut idx, &zero, &top) {
+                break;
             }
         }
         // Fine cells of an eighth of the coarse side (measured on 2d_boxes200: 4 % of
@@ -337,7 +338,6 @@ impl<const D: usize> DiscBoxes<D> {
             hi,
             r2,
             boxes,
-            g_lo: lo,
             inv_cell: 1.0 / cell,
             dims,
             strides,
@@ -379,7 +379,7 @@ impl<const D: usize> DiscBoxes<D> {
             _ => {}
         }
         let c: usize = (0..D)
-            .map(|k| axis_cell(p[k], self.g_lo[k], self.inv_cell, self.dims[k]) * self.strides[k])
+            .map(|k| axis_cell(p[k], self.lo[k], self.inv_cell, self.dims[k]) * self.strides[k])
             .sum();
         let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
         self.cell_boxes[a..b].iter().all(|&i| {
@@ -520,7 +520,7 @@ impl<const D: usize> VoxelEdt<D> {
         let sampling = inside
             .then(|| {
                 blocks_with(&origin, *resolution, &d, &strides, SAMPLING_BLOCK, |v| {
-                    (valid[v / 64] >> (v % 64)) & 1 == 1
+                    bit(&valid, v)
                 })
             })
             .flatten();
@@ -542,7 +542,7 @@ impl<const D: usize> VoxelEdt<D> {
     #[must_use]
     pub fn valid(&self, p: &[f64; D]) -> bool {
         let v = self.voxel(p);
-        in_box(p, &self.lo, &self.hi) && (self.valid[v / 64] >> (v % 64)) & 1 == 1
+        in_box(p, &self.lo, &self.hi) && bit(&self.valid, v)
     }
 
     /// The index of the voxel holding `p` (clamped to the map).
