@@ -126,30 +126,36 @@ fn arb_boxes<const D: usize>() -> impl Strategy<Value = Vec<Aabb>> {
     })
 }
 
+/// The fine cells never change an answer, and every valid state lies in a sampling cell.
+fn exact_on_random_map<const D: usize>(
+    boxes: &[Aabb],
+    r: f64,
+    cell: f64,
+    pts: &[[f64; D]],
+) -> Result<(), TestCaseError> {
+    let c = DiscBoxes::<D>::new([0.0; D], [4.0; D], r, boxes, 0.05, cell);
+    let cells = c.sampling_cells().unwrap();
+    for q in pts {
+        prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
+        prop_assert!(!c.valid(q) || cells.contains(q), "{:?}", q);
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
-    /// Random boxes, radius and acceleration grid: the fine cells never change an answer.
+    /// Random boxes, radius and acceleration grid.
     #[test]
     fn disc_boxes_are_exact_on_random_maps_2d(boxes in arb_boxes::<2>(), r in 0.01..0.8f64,
                                               cell in 0.05..1.0f64,
                                               pts in prop::collection::vec(prop::array::uniform2(-0.2..4.2f64), 300)) {
-        let c = DiscBoxes::<2>::new([0.0; 2], [4.0; 2], r, &boxes, 0.05, cell);
-        let cells = c.sampling_cells().unwrap();
-        for q in &pts {
-            prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
-            prop_assert!(!c.valid(q) || cells.contains(q), "{:?}", q);
-        }
+        exact_on_random_map(&boxes, r, cell, &pts)?;
     }
     #[test]
     fn disc_boxes_are_exact_on_random_maps_3d(boxes in arb_boxes::<3>(), r in 0.01..0.8f64,
                                               cell in 0.1..1.0f64,
                                               pts in prop::collection::vec(prop::array::uniform3(-0.2..4.2f64), 300)) {
-        let c = DiscBoxes::<3>::new([0.0; 3], [4.0; 3], r, &boxes, 0.05, cell);
-        let cells = c.sampling_cells().unwrap();
-        for q in &pts {
-            prop_assert_eq!(c.valid(q), c.valid_brute_force(q), "{:?}", q);
-            prop_assert!(!c.valid(q) || cells.contains(q), "{:?}", q);
-        }
+        exact_on_random_map(&boxes, r, cell, &pts)?;
     }
 }
 
