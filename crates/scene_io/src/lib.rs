@@ -1,7 +1,7 @@
 //! # limp-scene-io: scene files
 //!
 //! The edge where scenes come in and go out:
-//! 1. [`spec`]: the hand-written JSON scene spec (DESIGN §5) as serde types.
+//! 1. [`spec`]: the hand-written JSON scene spec (`docs/scene-mcap.md`) as serde types.
 //! 2. [`scene`]: the validated [`Scene`] with its derived maps: the referent semantic map
 //!    (`limp_crd::SemanticMap`), the voxel map and the navigation grid (`limp_tpsm`).
 //! 3. [`urdf`]: a robot's footprint from its URDF collision geometry.
@@ -9,6 +9,7 @@
 //!    written atomically and read defensively.
 //! 5. [`plan_mcap`]: the plan MCAP (`limp plan --mcap-out`): the scene plus each
 //!    navigation step's TPSM and path, for Foxglove.
+//! 6. [`atomic`]: [`write_atomic`], how every file limp writes replaces the old one.
 //!
 //! ```
 //! use limp_scene_io::{Scene, SceneSpec};
@@ -21,6 +22,7 @@
 //! # Ok::<(), limp_scene_io::Error>(())
 //! ```
 
+pub mod atomic;
 pub mod error;
 pub mod plan_mcap;
 pub mod scene;
@@ -28,6 +30,7 @@ pub mod scene_mcap;
 pub mod spec;
 pub mod urdf;
 
+pub use atomic::write_atomic;
 pub use error::{Error, FieldError, FieldErrors, Result};
 pub use plan_mcap::{PathLayer, PlanLayers, TpsmLayer, write_plan_mcap};
 pub use scene::{Aabb, Obstacle, Robot, Scene, SceneObject};

@@ -18,9 +18,10 @@ use foxglove::messages::{
 use nalgebra::{Point3, UnitQuaternion};
 use std::path::Path;
 
+use crate::atomic::write_atomic;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
-use crate::scene_mcap::{SceneWriter, color, kv, pose, write_atomic};
+use crate::scene_mcap::{SceneWriter, color, kv, pose};
 
 /// Topic of the per-step TPSMs.
 pub const TOPIC_TPSM: &str = "/plan/tpsm";
