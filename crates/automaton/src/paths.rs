@@ -1,5 +1,7 @@
-//! Path selection: accepting paths of a task automaton, cheapest first, with the
-//! alternatives the planner backtracks through (Alg. 1 of the seed).
+//! Path selection, the one home of the task automaton's path searches: accepting paths,
+//! cheapest first, with the alternatives the planner backtracks through (Alg. 1 of the
+//! seed; the dialog's task structure is the first of them), and each state's distance to
+//! acceptance in subgoals (the order in which the planner tries successors).
 //!
 //! A path is a sequence of states from the initial state to an accepting state in which
 //! every step is a transition to a *different* state (self-loops are "travelling
@@ -22,7 +24,7 @@
 use crate::guard::{CubeLits, Guard};
 use crate::task::{StateId, TaskAutomaton};
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, VecDeque};
 
 /// One accepting path.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,7 +97,10 @@ impl<A, C: FnMut(StateId, StateId, &Guard) -> f64> Iterator for AcceptingPaths<'
                 return Some(TaskPath { states, cost });
             }
             for t in self.task.successors(last) {
-                if self.task.is_violated(t.target) || states.contains(&t.target) {
+                if self.task.is_violated(t.target)
+                    || t.guard.is_false()
+                    || states.contains(&t.target)
+                {
                     continue;
                 }
                 let c = (self.cost)(last, t.target, &t.guard);
@@ -140,6 +145,40 @@ impl<A> TaskAutomaton<A> {
             heap,
             seq: 0,
         }
+    }
+}
+
+impl<A> TaskAutomaton<A> {
+    /// The fewest transitions (subgoals) from each state to an accepting state, avoiding
+    /// the rejecting sink: `0` for accepting states, `usize::MAX` where none is reachable.
+    /// Self-loops and `false` guards do not count as transitions.
+    pub fn distances_to_acceptance(&self) -> Vec<usize> {
+        let n = self.state_count();
+        let mut predecessors = vec![Vec::new(); n];
+        for q in 0..n {
+            for t in self.successors(q) {
+                if !t.guard.is_false() {
+                    predecessors[t.target].push(q);
+                }
+            }
+        }
+        let mut distance = vec![usize::MAX; n];
+        let mut queue = VecDeque::new();
+        for (q, d) in distance.iter_mut().enumerate() {
+            if self.is_accepting(q) {
+                *d = 0;
+                queue.push_back(q);
+            }
+        }
+        while let Some(q) = queue.pop_front() {
+            for &p in &predecessors[q] {
+                if distance[p] == usize::MAX && !self.is_violated(p) {
+                    distance[p] = distance[q] + 1;
+                    queue.push_back(p);
+                }
+            }
+        }
+        distance
     }
 }
 

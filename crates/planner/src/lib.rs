@@ -8,9 +8,11 @@
 //!    navigation subgoal gets a Task Progression Semantic Map (`limp_tpsm`, seed Alg. 2)
 //!    and an FMT* path (`limp_fmt_star`); skills check their preconditions; failures
 //!    backtrack over goal regions and automaton successors.
+//!    [`navigation`] holds what FMT* sees of one navigation subgoal: the TPSM as a
+//!    validity checker, its goal cells as a goal region.
 //! 3. [`trace`]: the one definition of a plan's trace and its run through the automaton.
 //! 4. [`verify`]: re-reads any plan densely (collisions, preconditions, the automaton).
-//! 5. [`plan`]: the plan JSON of DESIGN §6.
+//! 5. [`plan`]: the plan JSON of `docs/plan-json.md`.
 //!
 //! ```
 //! use limp_crd::{Frame, Grounder, Instance, SemanticMap};
@@ -34,6 +36,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+mod navigation;
 pub mod plan;
 pub mod progressive;
 pub mod trace;

@@ -15,18 +15,15 @@
 
 use limp_automaton::{Letter, StateId, TaskAutomaton};
 use limp_crd::Grounder;
-use limp_fmt_star::{
-    EuclideanSpace, FmtStar, FmtStarConfig, GoalRegion, SamplingCells, Termination,
-    ValidityChecker, path_length, shortcut,
-};
+use limp_fmt_star::{EuclideanSpace, FmtStar, FmtStarConfig, Termination, path_length, shortcut};
 use limp_ltl::{Atom, Formula};
 use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc, Tpsm};
 use nalgebra::{Point2, Point3};
-use std::collections::VecDeque;
 
 use crate::error::{Error, Result};
+use crate::navigation::{CellGoal, TpsmChecker, dilate, free_sampling_cells};
 use crate::plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
-use crate::trace::{Run, samples};
+use crate::trace::Run;
 use crate::verify::verify;
 use crate::world::{GroundedAtom, World};
 
@@ -197,7 +194,7 @@ pub fn plan_with_maps(
         world: &world,
         env,
         config,
-        distance: distances_to_acceptance(&task),
+        distance: task.distances_to_acceptance(),
         navigation_calls: 0,
         failure: None,
         maps: Vec::new(),
@@ -271,37 +268,6 @@ pub(crate) fn referent_reports(world: &World<'_>) -> Vec<ReferentReport> {
         .collect()
 }
 
-/// Breadth-first number of transitions from each state to an accepting state, avoiding
-/// the rejecting sink (`usize::MAX` where none is reachable).
-fn distances_to_acceptance(task: &TaskAutomaton<Atom>) -> Vec<usize> {
-    let n = task.state_count();
-    let mut predecessors = vec![Vec::new(); n];
-    for q in 0..n {
-        for t in task.transitions(q) {
-            if t.target != q && !t.guard.is_false() {
-                predecessors[t.target].push(q);
-            }
-        }
-    }
-    let mut distance = vec![usize::MAX; n];
-    let mut queue = VecDeque::new();
-    for (q, d) in distance.iter_mut().enumerate() {
-        if task.is_accepting(q) {
-            *d = 0;
-            queue.push_back(q);
-        }
-    }
-    while let Some(q) = queue.pop_front() {
-        for &p in &predecessors[q] {
-            if distance[p] == usize::MAX && !task.is_violated(p) {
-                distance[p] = distance[q] + 1;
-                queue.push_back(p);
-            }
-        }
-    }
-    distance
-}
-
 /// How a transition is attempted.
 #[derive(Debug, Clone, Copy)]
 enum Move {
@@ -335,14 +301,47 @@ enum NavFailure {
 }
 
 /// A failed attempt: what failed and why, in words.
-type Failed = (NavFailure, String);
+struct Failed {
+    kind: NavFailure,
+    reason: String,
+}
+
+impl Failed {
+    fn new(kind: NavFailure, reason: impl Into<String>) -> Self {
+        Self {
+            kind,
+            reason: reason.into(),
+        }
+    }
+}
+
 /// The TPSM a navigation was planned on and its goal region.
-type NavMap = (Tpsm, Vec<[usize; 2]>);
-/// A successful attempt: its steps, the map of its navigation step (the first step,
-/// when there is one), the run after them and the end pose.
-type Attempted = (Vec<Step>, Option<NavMap>, Run, Point2<f64>);
-/// A walked path, the run along it and the map it was planned on.
-type Walked = (Vec<Point2<f64>>, Run, NavMap);
+struct NavMap {
+    tpsm: Tpsm,
+    goal_cells: Vec<[usize; 2]>,
+}
+
+/// A successful attempt.
+struct Attempted {
+    /// Its steps.
+    steps: Vec<Step>,
+    /// The map of its navigation step (the first step, when there is one).
+    map: Option<NavMap>,
+    /// The run after the steps.
+    run: Run,
+    /// The end pose.
+    end: Point2<f64>,
+}
+
+/// A walked path.
+struct Walked {
+    /// The path, start first.
+    path: Vec<Point2<f64>>,
+    /// The run along it.
+    run: Run,
+    /// The map it was planned on.
+    map: NavMap,
+}
 
 struct Search<'a, 'm> {
     task: &'a TaskAutomaton<Atom>,
@@ -388,10 +387,15 @@ impl Search<'_, '_> {
                 let mut excluded: Vec<Point2<f64>> = Vec::new();
                 for _ in 0..self.config.alternatives.max(1) {
                     match self.attempt(run, pose, from, to, mv, &excluded) {
-                        Ok((step_list, map, next_run, end)) => {
+                        Ok(Attempted {
+                            steps: step_list,
+                            map,
+                            run: next_run,
+                            end,
+                        }) => {
                             let mark = steps.len();
                             let map_mark = self.maps.len();
-                            if let Some((tpsm, goal_cells)) = map {
+                            if let Some(NavMap { tpsm, goal_cells }) = map {
                                 self.maps.push(StepMap {
                                     step: mark,
                                     from,
@@ -408,9 +412,9 @@ impl Search<'_, '_> {
                             self.maps.truncate(map_mark);
                             excluded.push(end);
                         }
-                        Err((failure, reason)) => {
+                        Err(Failed { kind, reason }) => {
                             self.record_failure(depth, from, to, reason);
-                            if matches!(failure, NavFailure::Budget) {
+                            if matches!(kind, NavFailure::Budget) {
                                 return None;
                             }
                             break;
@@ -529,7 +533,11 @@ impl Search<'_, '_> {
         let skill_here = target
             .is_some_and(|t| excluded.is_empty() && self.skill_works_at(&run, pose, mv, t, to));
         if !skill_here {
-            let (path, next, map) = self.navigate(&run, pose, from, to, mv, excluded)?;
+            let Walked {
+                path,
+                run: next,
+                map,
+            } = self.navigate(&run, pose, from, to, mv, excluded)?;
             end = *path.last().unwrap_or(&pose);
             steps.push(self.navigation_step(&path, &next, from, to, target, &subgoal));
             step_map = Some(map);
@@ -549,19 +557,24 @@ impl Search<'_, '_> {
                 Move::Navigate => {}
             }
             if run.violated {
-                return Err((
+                return Err(Failed::new(
                     NavFailure::NoGoal,
                     format!("doing the skill on {} violates the task", self.world.id(t)),
                 ));
             }
         }
         if run.violated {
-            return Err((
+            return Err(Failed::new(
                 NavFailure::NoGoal,
-                "the task is violated on the way".to_string(),
+                "the task is violated on the way",
             ));
         }
-        Ok((steps, step_map, run, end))
+        Ok(Attempted {
+            steps,
+            map: step_map,
+            run,
+            end,
+        })
     }
 
     /// Whether doing the skill of `mv` on `target` at `pose` takes the automaton to `to`.
@@ -638,7 +651,6 @@ impl Search<'_, '_> {
                 }
             }
         });
-        let [nx, _] = grid.dims();
         let keep = |cell: &[usize; 2]| {
             let c = grid.cell_center(*cell);
             excluded.iter().all(|e| (c - e).norm() > 2.0 * theta)
@@ -650,23 +662,19 @@ impl Search<'_, '_> {
             .collect();
         let what = self.describe_target(from, to, target);
         if goal_cells.is_empty() {
-            return Err((
+            return Err(Failed::new(
                 NavFailure::NoGoal,
                 format!("no free cell {what} (robot radius {radius:.2} m, θ = {theta:.2} m)"),
             ));
         }
         let Some(start_cell) = grid.cell_of(pose) else {
-            return Err((
+            return Err(Failed::new(
                 NavFailure::NoPath,
-                "the current pose is outside the map".to_string(),
+                "the current pose is outside the map",
             ));
         };
         let start_index = grid.index(start_cell);
-        let mut goal_mask = vec![false; tpsm.values().len()];
-        for c in &goal_cells {
-            goal_mask[grid.index(*c)] = true;
-        }
-        let goal = CellGoal::new(grid, goal_mask, &goal_cells, theta / 2.0);
+        let goal = CellGoal::new(grid, &goal_cells, theta / 2.0);
         let base_blocked = tpsm.blocked(grid, radius);
         let violate: Vec<bool> = tpsm
             .values()
@@ -683,7 +691,7 @@ impl Search<'_, '_> {
             let mut samples = self.config.samples;
             loop {
                 if self.navigation_calls >= self.config.max_navigation_calls {
-                    return Err((
+                    return Err(Failed::new(
                         NavFailure::Budget,
                         format!(
                             "search budget of {} navigation calls spent",
@@ -692,14 +700,13 @@ impl Search<'_, '_> {
                     ));
                 }
                 self.navigation_calls += 1;
-                let checker = TpsmChecker {
+                let checker = TpsmChecker::new(
                     grid,
-                    blocked: &blocked,
+                    &blocked,
                     start_index,
-                    step: self.config.trace_step,
-                    nx,
-                    sampling: sampling.as_ref(),
-                };
+                    self.config.trace_step,
+                    sampling.as_ref(),
+                );
                 let fmt_config = FmtStarConfig {
                     num_samples: samples,
                     seed: self.config.seed.wrapping_add(self.navigation_calls as u64),
@@ -717,8 +724,9 @@ impl Search<'_, '_> {
                     origin.y + gy as f64 * grid.resolution(),
                 ];
                 let space = EuclideanSpace::new([origin.x, origin.y], upper);
-                let planner = FmtStar::new(fmt_config, space, checker)
-                    .map_err(|e| (NavFailure::NoPath, format!("navigation planner: {e}")))?;
+                let planner = FmtStar::new(fmt_config, space, checker).map_err(|e| {
+                    Failed::new(NavFailure::NoPath, format!("navigation planner: {e}"))
+                })?;
                 let result = planner.solve(&[pose.x, pose.y], &goal, &Termination::never());
                 if let Some(path) = result.outcome.path() {
                     let mut path = shortcut(path, planner.checker());
@@ -734,7 +742,11 @@ impl Search<'_, '_> {
                     let points: Vec<Point2<f64>> =
                         path.iter().map(|p| Point2::new(p[0], p[1])).collect();
                     if let Some((walked, next)) = self.walk(run, &points, from, to, target, mv) {
-                        return Ok((walked, next, (tpsm, goal_cells)));
+                        return Ok(Walked {
+                            path: walked,
+                            run: next,
+                            map: NavMap { tpsm, goal_cells },
+                        });
                     }
                     break; // exact re-reading disagreed with the cell letters: dilate
                 }
@@ -744,7 +756,7 @@ impl Search<'_, '_> {
                 samples = (samples * 2).min(self.config.max_samples);
             }
         }
-        Err((
+        Err(Failed::new(
             NavFailure::NoPath,
             format!(
                 "no collision-free path from ({:.2}, {:.2}) to a cell {what}",
@@ -930,159 +942,5 @@ fn referent_of(atom: &Atom) -> String {
     match atom {
         Atom::Prop(p) => p.clone(),
         Atom::Skill(s) => s.args.first().map(ToString::to_string).unwrap_or_default(),
-    }
-}
-
-/// Marks every cell within `radius` cells (Chebyshev) of a `source` cell in `out`.
-fn dilate(source: &[bool], out: &mut [bool], dims: [usize; 2], radius: usize) {
-    let [nx, ny] = dims;
-    for (i, _) in source.iter().enumerate().filter(|(_, s)| **s) {
-        let (x, y) = (i % nx, i / nx);
-        for yy in y.saturating_sub(radius)..=(y + radius).min(ny - 1) {
-            for xx in x.saturating_sub(radius)..=(x + radius).min(nx - 1) {
-                out[yy * nx + xx] = true;
-            }
-        }
-    }
-}
-
-/// Validity for FMT*: a point is valid when its cell is not blocked (obstacle for the
-/// footprint, or a TPSM violation); the start cell is always valid. The free cells are
-/// FMT*'s sampling cells, so that no draw is wasted on a blocked cell.
-struct TpsmChecker<'a> {
-    grid: &'a NavGrid,
-    blocked: &'a [bool],
-    start_index: usize,
-    step: f64,
-    nx: usize,
-    sampling: Option<&'a SamplingCells>,
-}
-
-/// The cells of `grid` that `blocked` leaves free, and the start cell (always valid), as
-/// FMT* sampling cells (`None` if the grid is too large for `u16` cell coordinates).
-fn free_sampling_cells(grid: &NavGrid, blocked: &[bool], start: usize) -> Option<SamplingCells> {
-    let [nx, ny] = grid.dims();
-    if u16::try_from(nx).is_err() || u16::try_from(ny).is_err() {
-        return None;
-    }
-    #[allow(clippy::cast_possible_truncation, reason = "both dims fit u16")]
-    let coords = (0..nx * ny)
-        .filter(|&i| i == start || !blocked.get(i).copied().unwrap_or(true))
-        .flat_map(|i| [(i % nx) as u16, (i / nx) as u16])
-        .collect();
-    let origin = grid.origin();
-    SamplingCells::new(vec![origin.x, origin.y], grid.resolution(), coords)
-}
-
-impl TpsmChecker<'_> {
-    fn valid_point(&self, p: Point2<f64>) -> bool {
-        self.grid.cell_of(p).is_some_and(|c| {
-            let i = c[1] * self.nx + c[0];
-            i == self.start_index || !self.blocked.get(i).copied().unwrap_or(true)
-        })
-    }
-}
-
-impl ValidityChecker for TpsmChecker<'_> {
-    fn is_valid(&self, p: &[f64]) -> bool {
-        p.len() >= 2 && self.valid_point(Point2::new(p[0], p[1]))
-    }
-
-    fn check_motion(&self, a: &[f64], b: &[f64]) -> bool {
-        if a.len() < 2 || b.len() < 2 {
-            return false;
-        }
-        samples(Point2::new(a[0], a[1]), Point2::new(b[0], b[1]), self.step)
-            .all(|p| self.valid_point(p))
-    }
-
-    fn sampling_cells(&self) -> Option<&SamplingCells> {
-        self.sampling
-    }
-}
-
-/// The TPSM goal region for FMT*: membership by cell, with one representative per block
-/// of the lattice (so that every goal component is represented without injecting every
-/// cell into the sample set).
-struct CellGoal<'a> {
-    grid: &'a NavGrid,
-    mask: Vec<bool>,
-    representatives: Vec<[f64; 2]>,
-}
-
-impl<'a> CellGoal<'a> {
-    fn new(grid: &'a NavGrid, mask: Vec<bool>, cells: &[[usize; 2]], block: f64) -> Self {
-        #[allow(
-            clippy::cast_possible_truncation,
-            clippy::cast_sign_loss,
-            reason = "positive, small"
-        )]
-        let stride = ((block / grid.resolution()).floor() as usize).max(1);
-        let mut seen = std::collections::HashSet::new();
-        let mut representatives = Vec::new();
-        for &[x, y] in cells {
-            if seen.insert((x / stride, y / stride)) {
-                let c = grid.cell_center([x, y]);
-                representatives.push([c.x, c.y]);
-            }
-        }
-        Self {
-            grid,
-            mask,
-            representatives,
-        }
-    }
-}
-
-impl GoalRegion<2> for CellGoal<'_> {
-    fn contains(&self, p: &[f64; 2]) -> bool {
-        self.grid
-            .cell_of(Point2::new(p[0], p[1]))
-            .is_some_and(|c| self.mask.get(self.grid.index(c)).copied().unwrap_or(false))
-    }
-
-    fn representatives(&self) -> Vec<[f64; 2]> {
-        self.representatives.clone()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every state the navigation checker accepts lies in its sampling cells, which are
-    /// the free cells and the start cell.
-    #[test]
-    fn sampling_cells_hold_every_valid_state() {
-        let (nx, ny) = (37, 23);
-        let grid =
-            NavGrid::from_occupancy(Point2::new(-1.0, 2.0), 0.1, [nx, ny], &vec![false; nx * ny])
-                .unwrap();
-        let blocked: Vec<bool> = (0..nx * ny).map(|i| (i * 7919) % 5 < 2).collect();
-        let start = (0..nx * ny).find(|&i| blocked[i]).unwrap();
-        let cells = free_sampling_cells(&grid, &blocked, start).unwrap();
-        assert_eq!(cells.len(), blocked.iter().filter(|b| !**b).count() + 1);
-        let checker = TpsmChecker {
-            grid: &grid,
-            blocked: &blocked,
-            start_index: start,
-            step: 0.05,
-            nx,
-            sampling: Some(&cells),
-        };
-        let mut valid = 0;
-        for a in 0..400 {
-            for b in 0..250 {
-                let p = [
-                    -1.0 + 3.7 * f64::from(a) / 400.0,
-                    2.0 + 2.3 * f64::from(b) / 250.0,
-                ];
-                if checker.is_valid(&p) {
-                    valid += 1;
-                    assert!(cells.contains(&p), "{p:?}");
-                }
-            }
-        }
-        assert!(valid > 40_000, "{valid}");
     }
 }

@@ -20,7 +20,6 @@
 #![warn(missing_docs)]
 #![warn(clippy::disallowed_methods, reason = "core crates are pure")]
 
-pub mod collision;
 pub mod edt;
 pub mod error;
 pub mod nav;
