@@ -6,7 +6,7 @@
 //! 2. a symbolic tableau (Couvreur's FM construction) whose states are canonical BDDs
 //!    of pending obligations (module `expand`);
 //! 3. the **task automaton** ([`TaskAutomaton`]): deterministic, complete and minimal,
-//!    with the lasso reading of DESIGN §3 (a finite trace is accepted iff the word in
+//!    with the lasso reading of `docs/formulas.md` (a finite trace is accepted iff the word in
 //!    which its last letter repeats forever satisfies the formula), and the sinks
 //!    "done" and "violated";
 //! 4. subgoals ([`subgoal`]), ranked accepting paths with alternatives for the planner's
@@ -56,6 +56,6 @@ pub use equiv::{
 pub use error::{Error, Result};
 pub use guard::{Cube, Guard, Letter};
 pub use paths::{AcceptingPaths, TaskPath, subgoal_cost};
-pub use subgoal::{Subgoal, alias, guard_formula};
+pub use subgoal::{Subgoal, alias, guard_formula, guard_formula_by};
 pub use task::{StateId, TaskAutomaton, TaskState, Transition};
 pub use tgba::{Edge, Tgba, TgbaState};

@@ -2,9 +2,11 @@
 //! of the task automaton as a logical expression over letter aliases (`A&!B`) plus its
 //! English reading (`limp_ltl::guard_english`).
 //!
-//! Atoms get the aliases `A`, `B`, … `Z`, `AA`, `AB`, … in order of first appearance in
-//! the input formula (left to right), as in Listing 4 where
-//! `F(A & F(B & F(C & F D)))` names its atoms in reading order.
+//! Atoms get the aliases `A B C D E H I J K L N O P Q S T V Y Z`, then `A2 B2 …`, in
+//! order of first appearance in the input formula (left to right), as in Listing 4 where
+//! `F(A & F(B & F(C & F D)))` names its atoms in reading order. The letters that are LTL
+//! operators (`F G M R U W X`) are skipped, so that a formula over aliases reads one way
+//! (`F A` never reads as `FF`).
 
 use crate::guard::Guard;
 use crate::task::{StateId, TaskAutomaton};
@@ -26,27 +28,40 @@ pub struct Subgoal {
     pub constraint: String,
 }
 
-/// The alias of the `n`-th atom: `A`…`Z`, then `AA`, `AB`, ….
-pub fn alias(mut n: usize) -> String {
-    let mut s = Vec::new();
-    loop {
-        s.push(b'A' + u8::try_from(n % 26).expect("invariant: n % 26 < 26"));
-        if n < 26 {
-            break;
-        }
-        n = n / 26 - 1;
+/// The alias letters: the alphabet without the LTL operator letters.
+const LETTERS: &[char] = &[
+    'A', 'B', 'C', 'D', 'E', 'H', 'I', 'J', 'K', 'L', 'N', 'O', 'P', 'Q', 'S', 'T', 'V', 'Y', 'Z',
+];
+
+/// The alias of the `n`-th atom: `A`…`Z` without the operator letters, then `A2`, `B2`, …
+/// (see the module docs).
+pub fn alias(n: usize) -> String {
+    let letter = LETTERS[n % LETTERS.len()];
+    match n / LETTERS.len() {
+        0 => letter.to_string(),
+        round => format!("{letter}{}", round + 1),
     }
-    s.reverse();
-    String::from_utf8(s).expect("invariant: ASCII letters")
 }
 
 /// The guard as a formula over the atoms (a disjunction of conjunctions of literals).
 pub fn guard_formula<A: Clone>(guard: &Guard, atoms: &[A]) -> Formula<A> {
+    guard_formula_by(guard, atoms, |_, _| ())
+}
+
+/// [`guard_formula`] with each cube's literals in the order of `key(atom, positive)`
+/// (stable: equal keys keep the atoms' index order).
+pub fn guard_formula_by<A: Clone, K: Ord>(
+    guard: &Guard,
+    atoms: &[A],
+    key: impl Fn(usize, bool) -> K,
+) -> Formula<A> {
     if guard.is_false() {
         return Formula::Bool(false);
     }
     let mut disjuncts = guard.cubes().iter().map(|c| {
-        let mut lits = c.literals().into_iter().map(|(i, pos)| {
+        let mut literals = c.literals();
+        literals.sort_by_key(|&(i, pos)| key(i, pos));
+        let mut lits = literals.into_iter().map(|(i, pos)| {
             let a = Formula::Atom(atoms[i].clone());
             if pos {
                 a
@@ -133,11 +148,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn aliases_run_like_spreadsheet_columns() {
-        assert_eq!(alias(0), "A");
-        assert_eq!(alias(3), "D");
-        assert_eq!(alias(25), "Z");
-        assert_eq!(alias(26), "AA");
-        assert_eq!(alias(27), "AB");
+    fn aliases_skip_the_operator_letters_and_then_count_rounds() {
+        let names: Vec<String> = (0..40).map(alias).collect();
+        assert_eq!(names[..6], ["A", "B", "C", "D", "E", "H"]);
+        assert_eq!(names[18], "Z");
+        assert_eq!(names[19..21], ["A2", "B2"]);
+        assert_eq!(names[38..40], ["A3", "B3"]);
+        let operators = ["F", "G", "M", "R", "U", "W", "X"];
+        assert!(
+            names
+                .iter()
+                .all(|n| !operators.iter().any(|o| n.starts_with(o)))
+        );
+        let distinct: std::collections::HashSet<&String> = names.iter().collect();
+        assert_eq!(distinct.len(), names.len());
     }
 }

@@ -1,10 +1,10 @@
 //! The task automaton: a deterministic, complete, minimal automaton over finite traces
-//! that the planner follows (DESIGN §3).
+//! that the planner follows (`docs/formulas.md`).
 //!
 //! # What "accepting" means
 //!
 //! A plan's trace is a non-empty finite word `w = w_0 … w_{n-1}` of letters (the atoms
-//! true at each sampled instant, the first letter being the start pose). DESIGN §3
+//! true at each sampled instant, the first letter being the start pose). limp
 //! reads it as the infinite word `w_0 … w_{n-2} · (w_{n-1})^ω` in which the robot rests
 //! at its final pose forever. The task automaton accepts `w` **iff that lasso word
 //! satisfies φ**: `is_accepting(run(w))`, where `run` starts in [`TaskAutomaton::initial`]

@@ -1,5 +1,5 @@
 //! The task automaton against the brute-force lasso semantics of `limp_ltl`: a finite
-//! trace is accepted iff `trace · last^ω` satisfies the formula (DESIGN §3).
+//! trace is accepted iff `trace · last^ω` satisfies the formula (`docs/formulas.md`).
 #![allow(clippy::unwrap_used)]
 
 use limp_automaton::{Letter, TaskAutomaton};

@@ -12,21 +12,19 @@
 //! a plain pipe (no TTY needed) and is tested with in-memory buffers. With
 //! [`DialogOptions::yes`] it prints everything and accepts every question.
 //!
-//! Aliases are `A B C D E H I J K L N O P Q S T V Y Z`, then `A2 B2 ...`: the letters
-//! that are LTL operators (`F G M R U W X`) are skipped so that `F A` never reads as `FF`.
+//! Aliases are `limp_automaton::alias`'s: `A B C D E H I J K L N O P Q S T V Y Z`, then
+//! `A2 B2 ...`, skipping the letters that are LTL operators so that `F A` never reads as
+//! `FF`.
 
 use std::io::{BufRead, Write};
 
-use limp_automaton::{Guard, StateId, TaskAutomaton};
-use limp_ltl::{Atom, BinaryOp, Formula, UnaryOp};
+use limp_automaton::{TaskAutomaton, alias, guard_formula_by};
+use limp_ltl::{Atom, Formula};
 
 pub use crate::llm::VerificationType;
 use crate::llm::{LlmError, LlmTranslation, LlmTranslator};
 
 const RULE: &str = "**************";
-const LETTERS: &[char] = &[
-    'A', 'B', 'C', 'D', 'E', 'H', 'I', 'J', 'K', 'L', 'N', 'O', 'P', 'Q', 'S', 'T', 'V', 'Y', 'Z',
-];
 /// How many times a question is asked again after an answer that is not y/n or empty.
 const MAX_REASKS: usize = 3;
 
@@ -179,7 +177,7 @@ impl Aliases {
             .atoms()
             .into_iter()
             .enumerate()
-            .map(|(i, a)| (alias_name(i), a.clone()))
+            .map(|(i, a)| (alias(i), a.clone()))
             .collect();
         Self { entries }
     }
@@ -197,14 +195,6 @@ impl Aliases {
                 .find(|(_, b)| b == a)
                 .map_or_else(|| a.to_string(), |(name, _)| name.clone())
         })
-    }
-}
-
-fn alias_name(i: usize) -> String {
-    let letter = LETTERS[i % LETTERS.len()];
-    match i / LETTERS.len() {
-        0 => letter.to_string(),
-        round => format!("{letter}{}", round + 1),
     }
 }
 
@@ -233,44 +223,17 @@ pub type TaskStructure<'a> = dyn Fn(&Formula<Atom>) -> Result<Vec<Formula<Atom>>
 /// never taken. An initial state that already accepts gives no subgoals.
 pub fn task_structure(formula: &Formula<Atom>) -> Result<Vec<Formula<Atom>>, String> {
     let task = TaskAutomaton::new(formula).map_err(|e| e.to_string())?;
-    let n = task.state_count();
-    let start = task.initial();
-    let mut cost = vec![u64::MAX; n];
-    let mut previous: Vec<Option<(StateId, usize)>> = vec![None; n];
-    let mut settled = vec![false; n];
-    cost[start] = 0;
-    let mut goal = None;
-    while let Some(q) = (0..n)
-        .filter(|&q| !settled[q] && cost[q] != u64::MAX)
-        .min_by_key(|&q| (cost[q], q))
-    {
-        settled[q] = true;
-        if task.is_accepting(q) {
-            goal = Some(q);
-            break;
-        }
-        for (t, transition) in task.transitions(q).iter().enumerate() {
-            let target = transition.target;
-            if target == q || task.is_violated(target) || transition.guard.is_false() {
-                continue;
-            }
-            let positives = transition
-                .guard
-                .cubes()
-                .iter()
-                .map(|c| c.literals().iter().filter(|l| l.1).count())
-                .min();
-            let step = positives.map_or(1, |p| (p * p).max(1)) as u64;
-            if cost[q] + step < cost[target] {
-                cost[target] = cost[q] + step;
-                previous[target] = Some((q, t));
-            }
-        }
-    }
-    let Some(goal) = goal else {
-        return Err(format!(
-            "the task automaton of `{formula}` accepts no trace: the task is impossible"
-        ));
+    let states = if task.is_accepting(task.initial()) {
+        vec![task.initial()]
+    } else {
+        task.accepting_paths()
+            .next()
+            .ok_or_else(|| {
+                format!(
+                    "the task automaton of `{formula}` accepts no trace: the task is impossible"
+                )
+            })?
+            .states
     };
     // Literals print positive first, then in the formula's first-occurrence order.
     let mentioned = formula.atoms();
@@ -279,45 +242,11 @@ pub fn task_structure(formula: &Formula<Atom>) -> Result<Vec<Formula<Atom>>, Str
         .iter()
         .map(|a| mentioned.iter().position(|m| *m == a).unwrap_or(usize::MAX))
         .collect();
-    let mut guards = Vec::new();
-    let mut q = goal;
-    while let Some((from, t)) = previous[q] {
-        guards.push(guard_formula(
-            &task.transitions(from)[t].guard,
-            task.atoms(),
-            &rank,
-        ));
-        q = from;
-    }
-    guards.reverse();
-    Ok(guards)
-}
-
-fn guard_formula(guard: &Guard, atoms: &[Atom], rank: &[usize]) -> Formula<Atom> {
-    let cube = |c: &limp_automaton::Cube| {
-        let mut literals = c.literals();
-        literals.sort_by_key(|&(i, positive)| {
-            (!positive, rank.get(i).copied().unwrap_or(usize::MAX), i)
-        });
-        literals
-            .into_iter()
-            .map(|(i, positive)| {
-                let atom = Formula::Atom(atoms[i].clone());
-                if positive {
-                    atom
-                } else {
-                    Formula::Unary(UnaryOp::Not, Box::new(atom))
-                }
-            })
-            .reduce(|a, b| Formula::Binary(BinaryOp::And, Box::new(a), Box::new(b)))
-            .unwrap_or(Formula::Bool(true))
-    };
-    guard
-        .cubes()
-        .iter()
-        .map(cube)
-        .reduce(|a, b| Formula::Binary(BinaryOp::Or, Box::new(a), Box::new(b)))
-        .unwrap_or(Formula::Bool(false))
+    let order = |i: usize, positive: bool| (!positive, rank.get(i).copied().unwrap_or(usize::MAX));
+    Ok(states
+        .windows(2)
+        .map(|w| guard_formula_by(&task.guard(w[0], w[1]), task.atoms(), order))
+        .collect())
 }
 
 /// Runs the dialog until the person accepts a formula.
@@ -492,6 +421,7 @@ mod tests {
     use std::io::Cursor;
 
     use super::*;
+    use limp_automaton::alias as alias_name;
 
     const SEED: &str = "F(near[green_plush_toy] & F(pick[green_plush_toy] & F(near[whiteboard::isinfrontof(green_plush_toy)] \
                         & F release[green_plush_toy, whiteboard::isinfrontof(green_plush_toy)])))";
