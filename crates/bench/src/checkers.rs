@@ -16,7 +16,7 @@
 
 use limp_fmt_star::{SamplingCells, ValidityChecker, check_motion_discrete};
 
-use crate::problem::{Aabb, Collision, Problem};
+use crate::problem::{BoxSpec, Collision, Problem};
 
 fn to_array<const D: usize>(v: &[f64]) -> [f64; D] {
     let mut a = [0.0; D];
@@ -291,7 +291,7 @@ impl<const D: usize> DiscBoxes<D> {
         lo: [f64; D],
         hi: [f64; D],
         radius: f64,
-        boxes: &[Aabb],
+        boxes: &[BoxSpec],
         resolution: f64,
         cell: f64,
     ) -> Self {

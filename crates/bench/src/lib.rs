@@ -21,4 +21,4 @@ pub mod problem;
 
 pub use error::{Error, Result};
 pub use harness::{RunOptions, RunReport, run};
-pub use problem::{Aabb, Collision, GoalSpec, Problem, Reference};
+pub use problem::{BoxSpec, Collision, GoalSpec, Problem, Reference};

@@ -4,9 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// An axis-aligned box `[min, max]`.
+/// An axis-aligned box of a problem file, `[min, max]`, with one coordinate per dimension
+/// (2 or 3); checked against the problem's `dim` when the problem is read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Aabb {
+pub struct BoxSpec {
     /// Lower corner.
     pub min: Vec<f64>,
     /// Upper corner.
@@ -72,13 +73,13 @@ pub struct Problem {
     #[serde(default)]
     pub seed: u64,
     /// The world box.
-    pub world_bounds: Aabb,
+    pub world_bounds: BoxSpec,
     /// The world shrunk by the robot radius: where states may be.
-    pub state_bounds: Aabb,
+    pub state_bounds: BoxSpec,
     /// Robot disc/sphere radius.
     pub robot_radius: f64,
     /// Obstacles.
-    pub obstacles: Vec<Aabb>,
+    pub obstacles: Vec<BoxSpec>,
     /// Start state.
     pub start: Vec<f64>,
     /// Goal ball.
@@ -134,7 +135,7 @@ impl Problem {
             }
             Ok(())
         };
-        let aabb = |name: &str, b: &Aabb| -> Result<()> {
+        let check_box = |name: &str, b: &BoxSpec| -> Result<()> {
             len(&format!("{name}.min"), &b.min)?;
             len(&format!("{name}.max"), &b.max)?;
             if b.min.iter().zip(&b.max).any(|(a, b)| a > b) {
@@ -142,8 +143,8 @@ impl Problem {
             }
             Ok(())
         };
-        aabb("world_bounds", &self.world_bounds)?;
-        aabb("state_bounds", &self.state_bounds)?;
+        check_box("world_bounds", &self.world_bounds)?;
+        check_box("state_bounds", &self.state_bounds)?;
         if self
             .state_bounds
             .min
@@ -154,7 +155,7 @@ impl Problem {
             return field("state_bounds", "is empty".to_owned());
         }
         for (i, o) in self.obstacles.iter().enumerate() {
-            aabb(&format!("obstacles[{i}]"), o)?;
+            check_box(&format!("obstacles[{i}]"), o)?;
         }
         len("start", &self.start)?;
         len("goal.center", &self.goal.center)?;

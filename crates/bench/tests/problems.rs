@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, reason = "tests")]
 
 use limp_bench::checkers::{DiscBoxes, VoxelEdt, sq_dist_point_box};
-use limp_bench::{Aabb, Collision, Problem, RunOptions, run};
+use limp_bench::{BoxSpec as Aabb, Collision, Problem, RunOptions, run};
 use limp_fmt_star::ValidityChecker;
 use proptest::prelude::*;
 

@@ -1,4 +1,4 @@
-//! The eight spatial comparators of seed Listing 5 with the semantics of DESIGN §4.
+//! The eight spatial comparators of seed Listing 5 as `docs/grounding.md` defines them.
 //!
 //! Directions are read in the comparison frame (the viewer frame by default, REP-103:
 //! x forward, y left, z up): "left of" is larger y, "in front of" smaller x, "above"
@@ -43,7 +43,7 @@ impl Placed {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
-pub enum Footprint {
+pub enum FootprintTest {
     /// The argument has a box: the subject's centre must lie over it, grown by `margin`.
     Box {
         /// Planar distance from the subject's centre to the grown box (0 when over it).
@@ -60,12 +60,12 @@ pub enum Footprint {
     },
 }
 
-impl Footprint {
+impl FootprintTest {
     /// Whether the subject lies over the argument's footprint.
     pub fn holds(&self) -> bool {
         match *self {
-            Footprint::Box { outside_by, .. } => outside_by <= 0.0,
-            Footprint::Radius {
+            FootprintTest::Box { outside_by, .. } => outside_by <= 0.0,
+            FootprintTest::Radius {
                 planar_distance,
                 limit,
             } => planar_distance <= limit,
@@ -74,8 +74,8 @@ impl Footprint {
 
     fn shortfall(&self) -> f64 {
         match *self {
-            Footprint::Box { outside_by, .. } => outside_by.max(0.0),
-            Footprint::Radius {
+            FootprintTest::Box { outside_by, .. } => outside_by.max(0.0),
+            FootprintTest::Radius {
                 planar_distance,
                 limit,
             } => (planar_distance - limit).max(0.0),
@@ -117,7 +117,7 @@ pub enum Detail {
     /// (holds when `> threshold`), and the footprint condition must hold too.
     Vertical {
         /// The footprint condition.
-        footprint: Footprint,
+        footprint: FootprintTest,
     },
     /// `isnextto`: `value` is the distance measured; holds when `value ≤ threshold`.
     NextTo {
@@ -274,12 +274,12 @@ fn vertical(
             let margin = config.footprint_margin;
             let dx = separation(a.center.x, b.center.x, 0.0, size.x / 2.0 + margin);
             let dy = separation(a.center.y, b.center.y, 0.0, size.y / 2.0 + margin);
-            Footprint::Box {
+            FootprintTest::Box {
                 outside_by: dx.hypot(dy),
                 margin,
             }
         }
-        None => Footprint::Radius {
+        None => FootprintTest::Radius {
             planar_distance: (a.center.x - b.center.x).hypot(a.center.y - b.center.y),
             limit: config.footprint_radius,
         },

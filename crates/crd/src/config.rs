@@ -1,11 +1,11 @@
-//! Comparator thresholds (DESIGN §4): one struct with the documented defaults and a
+//! Comparator thresholds (`docs/grounding.md`): one struct with the documented defaults and a
 //! by-name setter for `--comparator-threshold name=value`.
 
 use crate::error::Error;
 
 /// Thresholds of the eight comparators, in metres.
 ///
-/// Strictness follows the wording of DESIGN §4: "by more than t" is strict (`>`), "within
+/// Strictness follows `docs/grounding.md`: "by more than t" is strict (`>`), "within
 /// t" and "≤ t" are inclusive (`≤`). So with the default `isleftof = 0.1`, an object
 /// exactly 0.1 m to the left is *not* left of; one exactly 1.0 m from the segment *is*
 /// between.

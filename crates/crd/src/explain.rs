@@ -7,7 +7,7 @@ use std::fmt;
 
 use limp_ltl::Comparator;
 
-use crate::comparators::{Detail, Footprint, Measurement, NextToBasis};
+use crate::comparators::{Detail, FootprintTest, Measurement, NextToBasis};
 use crate::label::LabelMatch;
 
 /// The explanation of one resolution: one [`Node`] per distinct sub-descriptor (shared
@@ -171,11 +171,11 @@ impl fmt::Display for Evaluation {
                     m.value, m.threshold
                 )?;
                 match footprint {
-                    Footprint::Box { outside_by, margin } => write!(
+                    FootprintTest::Box { outside_by, margin } => write!(
                         f,
                         "{outside_by:.2} m outside the footprint grown by {margin:.2} m (needs 0)"
                     ),
-                    Footprint::Radius {
+                    FootprintTest::Radius {
                         planar_distance,
                         limit,
                     } => write!(

@@ -3,7 +3,7 @@
 
 use nalgebra::{Isometry3, Point3};
 
-/// Where comparator directions are read (DESIGN §4).
+/// Where comparator directions are read (`docs/grounding.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Frame {
     /// The viewer frame: the pose of the viewer (the robot's start pose) in the map frame.

@@ -1,4 +1,4 @@
-//! Label matching (DESIGN §4): does the referent name `red_sofa` denote an instance
+//! Label matching (`docs/grounding.md`): does the referent name `red_sofa` denote an instance
 //! labelled "Red Sofas"?
 //!
 //! 1. [`normalize`]: lowercase, `_`/`-`/spaces (any non-alphanumeric run) separate

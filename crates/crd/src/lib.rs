@@ -5,7 +5,7 @@
 //! of a referent semantic map:
 //!
 //! 1. [`map`]: the semantic map ([`SemanticMap`] of [`Instance`]s).
-//! 2. [`comparators`]: the eight spatial comparators (DESIGN §4), thresholds in
+//! 2. [`comparators`]: the eight spatial comparators (`docs/grounding.md`), thresholds in
 //!    [`ComparatorConfig`], directions read in a [`Frame`] (viewer by default).
 //! 3. [`label`]: label matching (normalisation, head noun, synonyms, similarity hook).
 //! 4. [`resolve`]: set-based resolution (seed eq. A.2–A.3) with [`explain`]ed verdicts.
@@ -36,7 +36,7 @@ pub mod map;
 pub mod reference;
 pub mod resolve;
 
-pub use comparators::{Detail, Footprint, Measurement, NextToBasis, Placed};
+pub use comparators::{Detail, FootprintTest, Measurement, NextToBasis, Placed};
 pub use config::ComparatorConfig;
 pub use error::Error;
 pub use explain::{Candidate, ConstraintNode, Evaluation, Explanation, Node, Rejection, Verdict};

@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used)]
 
 use limp_crd::{
-    Comparator, ComparatorConfig, Detail, Footprint, Frame, Grounder, Instance, NextToBasis,
-    SemanticMap,
+    Comparator, ComparatorConfig, Detail, FootprintTest as Footprint, Frame, Grounder, Instance,
+    NextToBasis, SemanticMap,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::FRAC_PI_2;
