@@ -179,7 +179,7 @@ def ground(
 
 @final
 class Plan:
-    """A verified task-and-motion plan (the plan JSON of DESIGN §6)."""
+    """A verified task-and-motion plan (the plan JSON of docs/plan-json.md)."""
 
     @staticmethod
     def from_json(text: str) -> Plan: ...

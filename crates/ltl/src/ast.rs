@@ -1,7 +1,7 @@
 //! The abstract syntax of LTL formulas and of CRD-LTL atoms.
 //!
 //! `Formula<A>` is generic over the atom type so that other crates can plug in their own
-//! atoms; [`Atom`] is the concrete atom of CRD-LTL (DESIGN §3). Binary operators are kept
+//! atoms; [`Atom`] is the concrete atom of CRD-LTL. Binary operators are kept
 //! binary (not flattened) so that the parser, the printer and `parse(print(f)) == f` agree
 //! exactly; algorithms that want n-ary conjunctions flatten on their side.
 
@@ -63,7 +63,7 @@ pub enum Skill {
     Release,
 }
 
-/// One of the eight spatial comparators of seed Listing 5 / DESIGN §4.
+/// One of the eight spatial comparators of seed Listing 5 (`docs/grounding.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Comparator {
     /// `isbetween(r2, r3)`.

@@ -1,6 +1,6 @@
 //! The CRD-LTL parser: text to [`Formula<Atom>`], with byte spans in every error.
 //!
-//! # Grammar (DESIGN §3)
+//! # Grammar (`docs/formulas.md`)
 //! ```text
 //! formula   := formula binop formula | unop formula | "(" formula ")" | atom | const
 //! atom      := skill "[" referent ("," referent)* "]" | prop | "\"" quoted "\""

@@ -7,7 +7,7 @@
 //! fixpoint of `b ∨ (a ∧ X(a U b))`, computed by two backward sweeps over the cycle (the
 //! first sweep already gets the first cycle position right, as any witness is reached
 //! before coming back to it) and one over the prefix. `R`, `W`, `M`, `F`, `G` are
-//! reduced to `U` by their dualities. Standard LTL over infinite words (DESIGN §3).
+//! reduced to `U` by their dualities. Standard LTL over infinite words (`docs/formulas.md`).
 //!
 //! Letters are generic: a [`Valuation`] (a set of true atoms) or any letter type with a
 //! closure saying which atoms hold in it ([`evaluate_with`]).
@@ -44,7 +44,7 @@ impl<L> Lasso<L> {
     }
 
     /// The infinite word of a finite trace in which the last letter repeats forever
-    /// (DESIGN §3: the robot rests at its final pose); `None` for an empty trace.
+    /// (`docs/formulas.md`: the robot rests at its final pose); `None` for an empty trace.
     pub fn from_finite_trace(mut trace: Vec<L>) -> Option<Self> {
         let last = trace.pop()?;
         Some(Lasso {

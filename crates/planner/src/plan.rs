@@ -1,5 +1,5 @@
 //! The plan: what the planner produces and the verifier checks, serialised as the plan
-//! JSON of DESIGN §6 (schema in `docs/plan-json.md`). Positions are map-frame metres.
+//! JSON of `docs/plan-json.md`. Positions are map-frame metres.
 
 use serde::{Deserialize, Serialize};
 

@@ -7,7 +7,7 @@
 //! equal letters are read once (the robot standing still, or moving without changing
 //! what holds, is not a new instant for the formula): `X` therefore means "at the next
 //! change". The first letter is the start pose's. The run starts in the automaton's
-//! initial state and accepts when it ends in an accepting state (DESIGN §3's lasso
+//! initial state and accepts when it ends in an accepting state (the lasso
 //! reading: the last letter repeats forever).
 
 use limp_automaton::{Letter, StateId, TaskAutomaton};

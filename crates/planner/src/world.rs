@@ -1,5 +1,5 @@
 //! The grounded world a plan runs in: what each atom of the task automaton means in the
-//! scene, and which atoms hold at a pose (DESIGN §4).
+//! scene, and which atoms hold at a pose (`docs/grounding.md`).
 //!
 //! - `near[r]` (and a plain proposition `r`, read as `near[r]`) holds when the robot base
 //!   centre is within θ, in the plane, of any instance `r` resolved to.

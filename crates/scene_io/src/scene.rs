@@ -82,7 +82,7 @@ pub struct Robot {
 
 impl Robot {
     /// Start pose in the map frame: translation `start`, rotation `yaw` about z. This is the
-    /// viewer frame of DESIGN §4.
+    /// viewer frame of `docs/grounding.md`.
     pub fn start_pose(&self) -> Isometry3<f64> {
         Isometry3::from_parts(
             Translation3::from(self.start.coords),
@@ -451,7 +451,7 @@ impl Scene {
         &self.robot
     }
 
-    /// Robot start pose in the map frame (the viewer frame of DESIGN §4).
+    /// Robot start pose in the map frame (the viewer frame of `docs/grounding.md`).
     pub fn robot_start(&self) -> Isometry3<f64> {
         self.robot.start_pose()
     }

@@ -1,4 +1,4 @@
-//! The scene spec: the hand-written JSON form of a scene (DESIGN §5), as serde types.
+//! The scene spec: the hand-written JSON form of a scene (docs/scene-mcap.md), as serde types.
 //!
 //! ```json
 //! { "name": "office", "frame": "map",
@@ -236,7 +236,7 @@ fn strip_position(message: &str) -> String {
 mod tests {
     use super::*;
 
-    const DESIGN_EXAMPLE: &str = r#"{ "name": "office", "frame": "map",
+    const OFFICE_EXAMPLE: &str = r#"{ "name": "office", "frame": "map",
       "bounds": {"min": [0, 0, 0], "max": [12, 10, 2.5]}, "resolution": 0.05,
       "robot": {"start": [1.0, 1.0, 0.0], "yaw": 0.0, "radius": 0.35, "height": 0.9},
       "obstacles": [{"min": [0, 0, 0], "max": [12, 0.1, 2.5]}],
@@ -248,7 +248,7 @@ mod tests {
 
     #[test]
     fn parses_the_design_example() {
-        let spec = SceneSpec::from_json(DESIGN_EXAMPLE).unwrap();
+        let spec = SceneSpec::from_json(OFFICE_EXAMPLE).unwrap();
         assert_eq!(spec.name, "office");
         assert_eq!(spec.objects.len(), 2);
         assert!(spec.objects[0].obstacle);
@@ -273,7 +273,7 @@ mod tests {
 
     #[test]
     fn unknown_field_names_its_path() {
-        let text = DESIGN_EXAMPLE.replace("\"obstacle\": false", "\"obstacel\": false");
+        let text = OFFICE_EXAMPLE.replace("\"obstacle\": false", "\"obstacel\": false");
         let err = SceneSpec::from_json(&text).unwrap_err();
         let msg = err.to_string();
         assert!(msg.contains("objects[1]"), "{msg}");
@@ -283,17 +283,17 @@ mod tests {
 
     #[test]
     fn wrong_type_names_its_path() {
-        let text = DESIGN_EXAMPLE.replace("[3, 4, 0.4]", "[3, \"four\", 0.4]");
+        let text = OFFICE_EXAMPLE.replace("[3, 4, 0.4]", "[3, \"four\", 0.4]");
         let msg = SceneSpec::from_json(&text).unwrap_err().to_string();
         assert!(msg.contains("objects[0].center"), "{msg}");
-        let text = DESIGN_EXAMPLE.replace("[3, 4, 0.4]", "[3, 4]");
+        let text = OFFICE_EXAMPLE.replace("[3, 4, 0.4]", "[3, 4]");
         let msg = SceneSpec::from_json(&text).unwrap_err().to_string();
         assert!(msg.contains("objects[0].center"), "{msg}");
     }
 
     #[test]
     fn missing_required_field_is_named() {
-        let text = DESIGN_EXAMPLE.replace("\"label\": \"mug\",", "");
+        let text = OFFICE_EXAMPLE.replace("\"label\": \"mug\",", "");
         let msg = SceneSpec::from_json(&text).unwrap_err().to_string();
         assert!(msg.contains("objects[1]") && msg.contains("label"), "{msg}");
     }
@@ -301,7 +301,7 @@ mod tests {
     #[test]
     fn non_json_numbers_are_syntax_errors() {
         for bad in ["NaN", "Infinity", "1e999"] {
-            let text = DESIGN_EXAMPLE.replace("\"yaw\": 0.0", &format!("\"yaw\": {bad}"));
+            let text = OFFICE_EXAMPLE.replace("\"yaw\": 0.0", &format!("\"yaw\": {bad}"));
             let err = SceneSpec::from_json(&text).unwrap_err();
             assert!(matches!(err, Error::SpecSyntax { .. }), "{bad}: {err}");
         }
@@ -309,9 +309,9 @@ mod tests {
 
     #[test]
     fn never_panics_on_truncations() {
-        for end in 0..DESIGN_EXAMPLE.len() {
-            if DESIGN_EXAMPLE.is_char_boundary(end) {
-                assert!(SceneSpec::from_json(&DESIGN_EXAMPLE[..end]).is_err());
+        for end in 0..OFFICE_EXAMPLE.len() {
+            if OFFICE_EXAMPLE.is_char_boundary(end) {
+                assert!(SceneSpec::from_json(&OFFICE_EXAMPLE[..end]).is_err());
             }
         }
     }

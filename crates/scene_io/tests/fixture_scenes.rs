@@ -15,7 +15,7 @@ use limp_tpsm::NavGrid;
 use nalgebra::Point2;
 use serde_json::Value;
 
-/// DESIGN §4 default θ: `near[r]` holds within this planar distance of r's centre.
+/// Default θ (docs/grounding.md): `near[r]` holds within this planar distance of r's centre.
 const NEAR: f64 = 1.0;
 
 fn fixtures_dir() -> PathBuf {

@@ -17,7 +17,7 @@ use limp_scene_io::{
 };
 use proptest::prelude::*;
 
-const SPEC: &str = r#"{ "name": "office", "frame": "map", "description": "DESIGN example",
+const SPEC: &str = r#"{ "name": "office", "frame": "map", "description": "office example",
   "bounds": {"min": [0, 0, 0], "max": [6, 5, 2.5]}, "resolution": 0.05,
   "robot": {"start": [1.0, 1.0, 0.0], "yaw": 0.7, "radius": 0.35, "height": 0.9},
   "obstacles": [{"id": "wall_south", "label": "wall", "min": [0, 0, 0], "max": [6, 0.1, 2.5]},

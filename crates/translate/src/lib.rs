@@ -1,7 +1,7 @@
 //! # limp-translate: instructions to CRD-LTL
 //!
-//! An English instruction becomes a CRD-LTL formula (DESIGN §3) through a [`Translator`].
-//! Two backends implement it:
+//! An English instruction becomes a CRD-LTL formula (`docs/formulas.md`) through a
+//! [`Translator`]. Two backends implement it:
 //!
 //! 1. [`offline::OfflineTranslator`]: deterministic, no network, the default. It parses
 //!    the instruction with a small grammar of robot-instruction English and refuses, with
