@@ -3,20 +3,17 @@
 //! Code-as-Policies baselines (`--planner saycan|cap`), shared by `limp translate` and
 //! `limp plan`.
 //!
-//! This is the edge: the environment (`LIMP_LLM_BASE_URL`, `LIMP_LLM_MODEL`,
-//! `LIMP_LLM_API_KEY`) is read here and handed to the library as an `LlmConfig`. The
-//! dialog reads answers line by line from stdin and writes to stderr, so stdout keeps
-//! only the command's result (the formula is its last line).
+//! The flags win over the environment (`LIMP_LLM_BASE_URL`, `LIMP_LLM_MODEL`,
+//! `LIMP_LLM_API_KEY`, read by `limp_pipeline::llm_config_from_env`). The dialog reads
+//! answers line by line from stdin and writes to stderr, so stdout keeps only the
+//! command's result (the formula is its last line).
 
 use std::io::Write;
 use std::time::Duration;
 
-use anyhow::Context;
-use limp_ltl::{Atom, Formula};
-use limp_translate::dialog::{self, DialogOptions, FnReviser, LlmReviser};
-use limp_translate::llm::baselines::{self, Baseline, BaselinePlan};
-use limp_translate::llm::{ChatClient, LlmConfig, LlmError, LlmTranslation, LlmTranslator};
-use limp_translate::{Translation, Translator};
+use limp_pipeline::{Baseline, Dialog, Translated, TranslationRecord, Translator};
+use limp_translate::dialog;
+use limp_translate::llm::{LlmConfig, LlmError, LlmTranslation};
 
 use crate::exit::Status;
 
@@ -49,10 +46,6 @@ pub struct DialogArgs {
 }
 
 /// Which planner turns the instruction into skills (`limp plan`).
-#[allow(
-    dead_code,
-    reason = "for `limp plan --planner`, which the planner command wires in"
-)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum PlannerKind {
     /// LIMP: translate to CRD-LTL, then the task automaton.
@@ -63,13 +56,21 @@ pub enum PlannerKind {
     Cap,
 }
 
+impl PlannerKind {
+    /// The baseline this planner is, `None` for LIMP itself.
+    pub fn baseline(self) -> Option<Baseline> {
+        match self {
+            PlannerKind::Limp => None,
+            PlannerKind::Saycan => Some(Baseline::SayCan),
+            PlannerKind::Cap => Some(Baseline::CodeAsPolicies),
+        }
+    }
+}
+
 /// The LLM configuration from the flags and the environment.
 pub fn config(args: &LlmArgs) -> anyhow::Result<LlmConfig> {
-    let mut config = LlmConfig::from_lookup(
-        |name| std::env::var(name).ok(),
-        args.llm_base_url.clone(),
-        args.llm_model.clone(),
-    )?;
+    let mut config =
+        limp_pipeline::llm_config_from_env(args.llm_base_url.clone(), args.llm_model.clone())?;
     config.samples = args.samples as usize;
     anyhow::ensure!(
         args.llm_timeout.is_finite() && args.llm_timeout > 0.0,
@@ -80,117 +81,25 @@ pub fn config(args: &LlmArgs) -> anyhow::Result<LlmConfig> {
     Ok(config)
 }
 
-/// The result of the LLM translator, after the dialog if one ran.
-#[derive(Debug, Clone)]
-pub struct LlmOutcome {
-    /// The (verified) formula.
-    pub formula: Formula<Atom>,
-    /// Both stages' prompts, samples and votes, and the corrections.
-    pub translation: LlmTranslation,
-}
-
-/// Translates with the LLM and, with `--interactive`, runs the verification dialog
-/// (rejections reprompt with Listing 3).
+/// Translates with `translator`; with `--interactive`, the verification dialog reads
+/// answers from stdin and writes its questions to stderr.
 pub fn translate(
-    llm: &LlmArgs,
+    translator: &Translator,
     dialog_args: &DialogArgs,
     instruction: &str,
-) -> anyhow::Result<LlmOutcome> {
-    let translator = LlmTranslator::new(&config(llm)?)?;
-    let translation = translator
-        .translate(instruction)
-        .context("LLM translation failed")?;
+) -> Result<Translated, limp_pipeline::Error> {
     if !dialog_args.interactive {
-        return Ok(LlmOutcome {
-            formula: translation.formula.clone(),
-            translation,
-        });
+        return limp_pipeline::translate(instruction, translator, None);
     }
-    let mut reviser = LlmReviser::new(&translator, translation);
-    let outcome = run_dialog(
-        dialog_args,
-        instruction,
-        reviser.current.formula.clone(),
-        &mut reviser,
-    )?;
-    Ok(LlmOutcome {
-        formula: outcome,
-        translation: reviser.current,
-    })
-}
-
-/// With `--interactive`, runs the verification dialog on a translation of the offline
-/// (or any other [`Translator`]) backend: a rejection asks for the corrected instruction
-/// and translates it. Returns the translation the person accepted.
-pub fn verify_translation(
-    dialog_args: &DialogArgs,
-    instruction: &str,
-    translation: Translation,
-    translator: &dyn Translator,
-) -> anyhow::Result<Translation> {
-    if !dialog_args.interactive {
-        return Ok(translation);
-    }
-    let formula = translation.formula.clone();
-    let mut latest = translation;
-    let mut reviser = FnReviser::new("Please type the corrected instruction:", |_, text: &str| {
-        let t = translator.translate(text).map_err(|e| e.to_string())?;
-        let formula = t.formula.clone();
-        latest = t;
-        Ok(formula)
-    });
-    run_dialog(dialog_args, instruction, formula, &mut reviser)?;
-    drop(reviser);
-    Ok(latest)
-}
-
-fn run_dialog(
-    dialog_args: &DialogArgs,
-    instruction: &str,
-    formula: Formula<Atom>,
-    reviser: &mut dyn dialog::Reviser,
-) -> anyhow::Result<Formula<Atom>> {
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let mut output = std::io::stderr().lock();
-    let options = DialogOptions {
+    let dialog = Dialog {
+        input: &mut input,
+        output: &mut output,
         yes: dialog_args.yes,
-        ..DialogOptions::default()
     };
-    let outcome = dialog::verify(
-        &mut input,
-        &mut output,
-        instruction,
-        formula,
-        &dialog::task_structure,
-        reviser,
-        options,
-    )?;
-    output.flush()?;
-    Ok(outcome.formula)
-}
-
-/// Runs a baseline planner (`--planner saycan|cap`): its skill steps and the equivalent
-/// sequencing formula. `None` for `--planner limp`.
-#[allow(
-    dead_code,
-    reason = "for `limp plan --planner`, which the planner command wires in"
-)]
-pub fn plan_baseline(
-    llm: &LlmArgs,
-    planner: PlannerKind,
-    instruction: &str,
-) -> anyhow::Result<Option<(BaselinePlan, Formula<Atom>)>> {
-    let baseline = match planner {
-        PlannerKind::Limp => return Ok(None),
-        PlannerKind::Saycan => Baseline::SayCan,
-        PlannerKind::Cap => Baseline::CodeAsPolicies,
-    };
-    let client = ChatClient::new(&config(llm)?)?;
-    let plan =
-        baselines::plan(&client, baseline, instruction).context("baseline planner failed")?;
-    let formula = plan.formula().context("the baseline plan has no steps")?;
-    Ok(Some((plan, formula)))
+    limp_pipeline::translate(instruction, translator, Some(dialog))
 }
 
 /// `limp translate --translator llm`: translates (and verifies with `--interactive`),
@@ -204,8 +113,15 @@ pub fn run_translate(
     json: bool,
     out: &mut impl Write,
 ) -> anyhow::Result<Status> {
-    let outcome = match translate(llm, dialog_args, instruction) {
-        Ok(outcome) => outcome,
+    let translated = config(llm).map(Translator::Llm).and_then(|translator| {
+        translate(&translator, dialog_args, instruction).map_err(anyhow::Error::from)
+    });
+    let (formula, translation) = match translated {
+        Ok(Translated {
+            formula,
+            record: TranslationRecord::Llm(translation),
+        }) => (formula, translation),
+        Ok(_) => anyhow::bail!("the LLM translator gave another translator's record"),
         Err(e)
             if e.chain()
                 .any(|c| matches!(c.downcast_ref(), Some(LlmError::NoValidAnswer { .. }))) =>
@@ -216,14 +132,13 @@ pub fn run_translate(
         }
         Err(e) => return Err(e),
     };
-    let subgoals: Vec<String> = dialog::task_structure(&outcome.formula)
+    let subgoals: Vec<String> = dialog::task_structure(&formula)
         .map(|guards| guards.iter().map(limp_ltl::guard_english).collect())
         .unwrap_or_default();
     if json {
-        let mut value = translation_json(&outcome.translation);
-        value["formula"] = serde_json::Value::String(outcome.formula.to_string());
-        value["referents"] = outcome
-            .formula
+        let mut value = translation_json(&translation);
+        value["formula"] = serde_json::Value::String(formula.to_string());
+        value["referents"] = formula
             .skill_arguments()
             .iter()
             .map(|r| r.to_string())
@@ -232,14 +147,14 @@ pub fn run_translate(
         writeln!(out, "{}", serde_json::to_string_pretty(&value)?)?;
     } else {
         writeln!(out, "Referents:")?;
-        for r in outcome.formula.skill_arguments() {
+        for r in formula.skill_arguments() {
             writeln!(out, "  * {r}")?;
         }
         writeln!(out, "Subgoals:")?;
         for (i, s) in subgoals.iter().enumerate() {
             writeln!(out, "  {}. {s}", i + 1)?;
         }
-        writeln!(out, "{}", outcome.formula)?;
+        writeln!(out, "{formula}")?;
     }
     Ok(Status::Success)
 }

@@ -1,9 +1,10 @@
 //! The `limp` command-line tool: a thin shell over the library crates.
 //!
-//! `main` only parses arguments, dispatches to one module per subcommand under
-//! [`commands`], and turns the outcome into an exit code (DESIGN §7): 0 success, 1 a
-//! well-formed request without an answer, 2 bad input. Errors are printed as
-//! "limp failed" plus one "Cause:" line per error in the chain; never a panic.
+//! The pipeline is composed in `limp_pipeline`; `main` only parses arguments,
+//! dispatches to one module per subcommand under [`commands`], and turns the outcome
+//! into an exit code: 0 success, 1 a well-formed request without an answer, 2 bad
+//! input. Errors are printed as "limp failed" plus one "Cause:" line per error in the
+//! chain; never a panic.
 #![allow(
     clippy::print_stdout,
     clippy::print_stderr,
@@ -13,6 +14,7 @@
 mod commands;
 mod diagnostics;
 mod exit;
+mod grounding_args;
 mod llm_args;
 mod svg;
 

@@ -7,10 +7,9 @@
 
 use std::fmt::Write as _;
 
-use limp_planner::{Plan, StepSkill};
+use limp_pipeline::{Plan, step_label};
+use limp_planner::StepSkill;
 use limp_scene_io::Scene;
-
-use crate::commands::plan::step_label;
 
 /// Pixels per metre.
 const SCALE: f64 = 60.0;
@@ -375,8 +374,7 @@ fn escape(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use limp_crd::Grounder;
-    use limp_planner::{PlanOutcome, PlannerConfig};
+    use limp_pipeline::{FrameChoice, Options, PlanOutcome};
     use quick_xml::events::Event;
     use std::collections::BTreeMap;
     use std::path::Path;
@@ -384,25 +382,24 @@ mod tests {
     fn planned() -> (Scene, Plan) {
         let path =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenes/lab_lounge.json");
-        let scene = crate::commands::ground::load_scene(&path).unwrap();
+        let scene = limp_pipeline::load_scene(&path).unwrap();
         let formula = limp_ltl::parse(
             "F(near[green_plush_toy] & F(pick[green_plush_toy] & F(near[whiteboard] & \
              F release[green_plush_toy, whiteboard]))) & G !near[red_sofa]",
         )
         .unwrap();
-        let map = scene.semantic_map();
-        let grounder = Grounder::new(&map, limp_crd::Frame::Map);
-        let env = crate::commands::plan::environment(&scene);
-        let outcome = limp_planner::plan(
+        let options = Options {
+            frame: FrameChoice::Map,
+            ..Options::default()
+        };
+        let run = limp_pipeline::plan(
+            &scene,
             &formula,
             Some("bring the toy to a whiteboard & avoid the <red> sofa"),
-            scene.name(),
-            &env,
-            &grounder,
-            &PlannerConfig::default(),
+            &options,
         )
         .unwrap();
-        let PlanOutcome::Planned(plan) = outcome else {
+        let PlanOutcome::Planned(plan) = run.outcome else {
             panic!("no plan")
         };
         (scene, plan)

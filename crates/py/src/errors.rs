@@ -342,3 +342,17 @@ pub fn infeasible(py: Python<'_>, why: &limp_planner::Infeasibility) -> PyErr {
         ],
     )
 }
+
+/// A façade error; `subject` is what was asked about: the instruction translated, the
+/// formula planned or verified, or the descriptor grounded.
+pub fn pipeline_error(py: Python<'_>, subject: &str, e: &limp_pipeline::Error) -> PyErr {
+    use limp_pipeline::Error as E;
+    match e {
+        E::Scene { source, .. } | E::FixtureScene { source, .. } => scene_error(py, source),
+        E::Referent(inner) => crd_error(py, subject, inner),
+        E::Translate(inner) => translate_error(py, subject, inner),
+        E::LlmSetup(inner) | E::Llm(inner) | E::Baseline(inner) => llm_error(py, subject, inner),
+        E::Plan(inner) | E::Verify(inner) => planner_error(py, subject, inner),
+        _ => LimpError::new_err(e.to_string()),
+    }
+}

@@ -1,14 +1,9 @@
-//! `translate`, `plan`, `verify` and `Plan`: the CLI's `limp translate` / `limp plan`
-//! pipeline, with the GIL released while translating, planning and verifying. The
-//! Environment, Grounder and PlannerConfig are built exactly as `limp plan` builds them
-//! (`crates/cli/src/commands/plan.rs`), so equal inputs give equal plan JSON.
+//! `translate`, `plan`, `verify` and `Plan`: the shell of `limp_pipeline`, the same
+//! façade `limp plan` runs on, with the GIL released while translating, planning and
+//! verifying; equal inputs give the CLI's plan JSON byte for byte.
 
-use limp_crd::Grounder;
 use limp_ltl::{Atom, Formula};
-use limp_planner::{Environment, Plan, PlanOutcome, PlannerConfig};
-use limp_scene_io::Scene;
-use limp_translate::llm::{LlmConfig, LlmTranslator};
-use limp_translate::{OfflineTranslator, Translator};
+use limp_pipeline::{Options, Plan, PlanOutcome, Translator};
 use numpy::{IntoPyArray, PyArray2, ndarray::Array2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -16,30 +11,24 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::errors;
 use crate::formula::{PyFormula, formula_arg};
-use crate::scene::{PyScene, frame_arg, thresholds_arg, thresholds_items};
-
-/// The planning environment of a scene, as `limp plan` builds it.
-fn environment(scene: &Scene) -> Environment<'_> {
-    Environment::new(scene.nav_grid(), scene.robot().start, scene.robot_radius())
-}
+use crate::scene::{PyScene, grounding_options};
 
 fn translate_text(py: Python<'_>, instruction: &str, translator: &str) -> PyResult<Formula<Atom>> {
-    match translator {
-        "offline" => py
-            .detach(|| OfflineTranslator::new().translate(instruction))
-            .map(|t| t.formula)
-            .map_err(|e| errors::translate_error(py, instruction, &e)),
-        "llm" => {
-            let config = LlmConfig::from_lookup(|name| std::env::var(name).ok(), None, None)
-                .map_err(|e| errors::llm_error(py, instruction, &e))?;
-            py.detach(|| LlmTranslator::new(&config)?.translate(instruction))
-                .map(|t| t.formula)
-                .map_err(|e| errors::llm_error(py, instruction, &e))
+    let translator = match translator {
+        "offline" => Translator::Offline,
+        "llm" => Translator::Llm(
+            limp_pipeline::llm_config_from_env(None, None)
+                .map_err(|e| errors::llm_error(py, instruction, &e))?,
+        ),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "unknown translator {other:?}: expected \"offline\" or \"llm\""
+            )));
         }
-        other => Err(PyValueError::new_err(format!(
-            "unknown translator {other:?}: expected \"offline\" or \"llm\""
-        ))),
-    }
+    };
+    py.detach(|| limp_pipeline::translate(instruction, &translator, None))
+        .map(|t| t.formula)
+        .map_err(|e| errors::pipeline_error(py, instruction, &e))
 }
 
 /// Translates an English instruction to a CRD-LTL formula. `translator`: `"offline"`
@@ -52,7 +41,7 @@ pub fn translate(py: Python<'_>, instruction: &str, translator: &str) -> PyResul
     translate_text(py, instruction, translator).map(|inner| PyFormula { inner })
 }
 
-/// A verified task-and-motion plan (the plan JSON of DESIGN §6).
+/// A verified task-and-motion plan (the plan JSON of `docs/plan-json.md`).
 #[pyclass(module = "limp_py._native", name = "Plan", frozen)]
 #[derive(Debug)]
 pub struct PyPlan {
@@ -197,8 +186,12 @@ pub fn plan(
     frame: &str,
     thresholds: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPlan> {
-    let comparators = thresholds_arg(py, thresholds_items(thresholds)?)?;
-    let frame = frame_arg(&scene.inner, frame)?;
+    let options = Options {
+        near,
+        fmt_samples,
+        seed,
+        ..grounding_options(py, frame, thresholds)?
+    };
     let f = match (formula, instruction) {
         (Some(f), _) => formula_arg(f)?,
         (None, Some(text)) => translate_text(py, text, translator)?,
@@ -206,24 +199,11 @@ pub fn plan(
             return Err(PyValueError::new_err("give an instruction or a formula"));
         }
     };
-    let config = PlannerConfig {
-        near_threshold: near,
-        samples: fmt_samples,
-        max_samples: fmt_samples.saturating_mul(8),
-        seed,
-        ..PlannerConfig::default()
-    };
-    let scene = &scene.inner;
-    let outcome = py.detach(|| {
-        let map = scene.semantic_map();
-        let grounder = Grounder::new(&map, frame).with_config(comparators);
-        let env = environment(scene);
-        limp_planner::plan(&f, instruction, scene.name(), &env, &grounder, &config)
-    });
-    match outcome {
+    let run = py.detach(|| limp_pipeline::plan(&scene.inner, &f, instruction, &options));
+    match run.map(|r| r.outcome) {
         Ok(PlanOutcome::Planned(inner)) => Ok(PyPlan { inner }),
         Ok(PlanOutcome::Infeasible(why)) => Err(errors::infeasible(py, &why)),
-        Err(e) => Err(errors::planner_error(py, &f.to_string(), &e)),
+        Err(e) => Err(errors::pipeline_error(py, &f.to_string(), &e)),
     }
 }
 
@@ -265,18 +245,14 @@ pub fn verify_reason(
     } else {
         return Err(PyTypeError::new_err("expected a Plan or plan JSON text"));
     };
-    let comparators = thresholds_arg(py, thresholds_items(thresholds)?)?;
-    let frame = frame_arg(&scene.inner, frame)?;
-    let scene = &scene.inner;
-    let verdict = py.detach(|| {
-        let map = scene.semantic_map();
-        let grounder = Grounder::new(&map, frame).with_config(comparators);
-        let env = environment(scene);
-        limp_planner::verify_plan(p, &env, &grounder, trace_step)
-    });
+    let options = Options {
+        trace_step,
+        ..grounding_options(py, frame, thresholds)?
+    };
+    let verdict = py.detach(|| limp_pipeline::verify(p, &scene.inner, &options));
     match verdict {
         Ok(Ok(())) => Ok(None),
         Ok(Err(violation)) => Ok(Some(violation.to_string())),
-        Err(e) => Err(errors::planner_error(py, &p.formula, &e)),
+        Err(e) => Err(errors::pipeline_error(py, &p.formula, &e)),
     }
 }

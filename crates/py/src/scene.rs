@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use limp_crd::{ComparatorConfig, Frame, Grounder};
+use limp_pipeline::Options;
 use limp_scene_io::{Scene, SceneSpec};
 use numpy::PyReadonlyArray2;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -77,7 +77,7 @@ fn objects_to_json(py: Python<'_>, objects: &Bound<'_, PyAny>) -> PyResult<Strin
 
 #[pymethods]
 impl PyScene {
-    /// A scene from a spec (DESIGN §5): a `dict`, JSON text (a `str` starting with `{`),
+    /// A scene from a spec (`docs/scene-mcap.md`): a `dict`, JSON text (a `str` starting with `{`),
     /// or the path of a spec file (`str` or `os.PathLike`; a `robot.urdf` is resolved
     /// against the file's folder). Raises a `SceneError` subclass on bad input.
     #[staticmethod]
@@ -317,34 +317,27 @@ impl PyScene {
     }
 }
 
-/// The comparison frame by name, as `--frame`.
-pub fn frame_arg(scene: &Scene, frame: &str) -> PyResult<Frame> {
-    match frame {
-        "viewer" => Ok(Frame::Viewer(scene.robot_start())),
-        "map" => Ok(Frame::Map),
-        other => Err(PyValueError::new_err(format!(
-            "unknown frame {other:?}: expected \"viewer\" or \"map\""
-        ))),
-    }
-}
-
-/// Comparator thresholds: the defaults with `overrides` (name -> metres) applied, as
-/// repeated `--comparator-threshold NAME=VALUE`.
-pub fn thresholds_arg(
+/// The default options with the frame named `frame` (`"viewer"` or `"map"`, as
+/// `--frame`) and the comparator thresholds `overrides` (name -> metres, as repeated
+/// `--comparator-threshold NAME=VALUE`).
+pub fn grounding_options(
     py: Python<'_>,
-    overrides: Option<Vec<(String, f64)>>,
-) -> PyResult<ComparatorConfig> {
-    let mut config = ComparatorConfig::default();
-    for (name, value) in overrides.unwrap_or_default() {
-        config
+    frame: &str,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Options> {
+    let mut options = Options::default();
+    for (name, value) in thresholds_items(overrides)?.unwrap_or_default() {
+        options
+            .comparators
             .set(&name, value)
             .map_err(|e| errors::crd_error(py, &name, &e))?;
     }
-    Ok(config)
+    options.frame = frame.parse().map_err(PyValueError::new_err)?;
+    Ok(options)
 }
 
 /// Sorted `(name, value)` pairs of a thresholds dict.
-pub fn thresholds_items(d: Option<&Bound<'_, PyDict>>) -> PyResult<Option<Vec<(String, f64)>>> {
+fn thresholds_items(d: Option<&Bound<'_, PyDict>>) -> PyResult<Option<Vec<(String, f64)>>> {
     d.map(|d| {
         d.iter()
             .map(|(k, v)| Ok((k.extract::<String>()?, v.extract::<f64>()?)))
@@ -368,15 +361,12 @@ pub fn ground(
     thresholds: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Vec<String>> {
     let referent = limp_crd::parse_referent(crd).map_err(|e| errors::parse_error(py, crd, &e))?;
-    let config = thresholds_arg(py, thresholds_items(thresholds)?)?;
-    let frame = frame_arg(&scene.inner, frame)?;
-    let map = scene.inner.semantic_map();
-    let result = py.detach(|| {
-        Grounder::new(&map, frame)
-            .with_config(config)
-            .resolve(&referent)
-    });
-    result
-        .map(|r| r.ids)
-        .map_err(|e| errors::crd_error(py, &referent.to_string(), &e))
+    let options = grounding_options(py, frame, thresholds)?;
+    let grounding = py
+        .detach(|| limp_pipeline::ground(&scene.inner, &referent, &options))
+        .map_err(|e| errors::pipeline_error(py, &referent.to_string(), &e))?;
+    match grounding.failure {
+        None => Ok(grounding.resolution.ids),
+        Some(e) => Err(errors::crd_error(py, &referent.to_string(), &e)),
+    }
 }

@@ -1,4 +1,4 @@
-//! `limp automaton` (DESIGN §7): print the automaton of a formula — the task automaton
+//! `limp automaton`: print the automaton of a formula — the task automaton
 //! the planner follows, the transition-based generalised Büchi automaton (TGBA) or its
 //! state-based degeneralisation — as HOA v1, Graphviz DOT or JSON.
 

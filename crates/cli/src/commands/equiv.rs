@@ -1,4 +1,4 @@
-//! `limp equiv A B` (DESIGN §7): decide whether two formulas accept the same infinite
+//! `limp equiv A B`: decide whether two formulas accept the same infinite
 //! words. Exit 0 when they do; exit 1 when they do not, printing a lasso word
 //! (`u; cycle{v}`) that satisfies one and not the other.
 

@@ -1,4 +1,4 @@
-//! `limp fmt`: run FMT* on one benchmark problem (`fmt-bench-problem/1`, DESIGN §7) and
+//! `limp fmt`: run FMT* on one benchmark problem (`fmt-bench-problem/1`) and
 //! report outcome, cost, solve time and counters. The solve time excludes reading and
 //! parsing the file and building the checker (reported as `setup_ms`).
 

@@ -1,6 +1,6 @@
 //! `limp formula`: parse a CRD-LTL formula and report what limp reads in it — the
 //! canonical print, co-safety and safety (with the reason when not), atoms, referents
-//! and, with `--english`, the English reading (DESIGN §3).
+//! and, with `--english`, the English reading (`docs/formulas.md`).
 
 use std::io::Write;
 

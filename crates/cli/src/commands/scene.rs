@@ -1,4 +1,4 @@
-//! `limp scene` (DESIGN §5, §7): `build` voxelises a scene spec into a scene MCAP (written
+//! `limp scene`: `build` voxelises a scene spec into a scene MCAP (written
 //! atomically); `inspect` summarises a scene MCAP (or spec): bounds, resolution,
 //! occupancy, robot and a table of objects. Bad specs and corrupt MCAPs exit 2 with the
 //! file and the field or topic at fault.
@@ -24,7 +24,7 @@ pub struct Args {
 enum SceneCommand {
     /// Voxelise a scene spec (JSON) into a scene MCAP.
     Build {
-        /// The scene spec (DESIGN §5).
+        /// The scene spec (`docs/scene-mcap.md`).
         spec: PathBuf,
         /// Where to write the scene MCAP.
         #[arg(short, long)]
@@ -80,7 +80,7 @@ fn v3(p: &[f64]) -> String {
 }
 
 fn inspect(path: &Path, as_json: bool) -> anyhow::Result<Status> {
-    let scene = crate::commands::ground::load_scene(path)?;
+    let scene = limp_pipeline::load_scene(path)?;
     let v = scene.voxels();
     let nav = scene.nav_grid();
     let b = scene.bounds();

@@ -1,4 +1,4 @@
-//! `limp translate` (DESIGN §7): an instruction to a CRD-LTL formula, or the evaluation
+//! `limp translate`: an instruction to a CRD-LTL formula, or the evaluation
 //! of a translator on a labelled instruction set.
 //!
 //! ```text
@@ -10,21 +10,17 @@
 //! mapped and exits 1; an empty instruction is bad input (exit 2).
 //!
 //! `--eval` reports, per category, equivalence with the gold formulas and plan success
-//! in the fixture scenes: each translated formula is planned with `limp_planner` in the
+//! in the fixture scenes: each translated formula is planned (`limp_pipeline::eval`) in the
 //! scene `DIR/coverage.json` assigns to the instruction (or the instruction's own
 //! `scene` field); a success is a plan that was found, verified, and whose trace also
 //! satisfies the gold formula. `DIR` defaults to `../scenes` beside the set's folder.
 
 use crate::exit::Status;
 use anyhow::Context;
-use limp_crd::{Frame, Grounder};
-use limp_ltl::{Atom, Formula};
-use limp_planner::{PlanOutcome, PlannerConfig};
-use limp_scene_io::Scene;
-use limp_translate::eval::{LabelledInstruction, PlanCheck, PlanVerdict};
-use limp_translate::{OfflineTranslator, TranslateError, Translator};
-use std::cell::RefCell;
-use std::collections::BTreeMap;
+use limp_pipeline::eval::FixturePlans;
+use limp_pipeline::{Translated, TranslationRecord, Translator};
+use limp_translate::eval::{PlanCheck, PlanVerdict};
+use limp_translate::{OfflineTranslator, TranslateError, Translator as _};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -33,7 +29,7 @@ use std::path::{Path, PathBuf};
 pub enum Backend {
     /// The deterministic offline translator (no network).
     Offline,
-    /// The two-stage LLM translator (DESIGN §8).
+    /// The two-stage LLM translator (`docs/llm.md`).
     Llm,
 }
 
@@ -90,7 +86,6 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             &mut out,
         );
     }
-    let translator = OfflineTranslator::new();
     if let Some(path) = &args.eval {
         let scenes = if args.no_plan {
             None
@@ -105,14 +100,16 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             rows: args.rows,
             scenes,
         };
-        return evaluate(&translator, path, &options, &mut out);
+        return evaluate(&OfflineTranslator::new(), path, &options, &mut out);
     }
-    match translator.translate(instruction) {
-        Ok(t) => {
-            let t = crate::llm_args::verify_translation(&args.dialog, instruction, t, &translator)?;
+    match crate::llm_args::translate(&Translator::Offline, &args.dialog, instruction) {
+        Ok(Translated {
+            record: TranslationRecord::Offline(t),
+            ..
+        }) => {
             if args.json {
                 let value = serde_json::json!({
-                    "translator": translator.name(),
+                    "translator": OfflineTranslator::new().name(),
                     "instruction": instruction,
                     "formula": t.formula.to_string(),
                     "referents": t.referents.iter().map(ToString::to_string).collect::<Vec<_>>(),
@@ -133,10 +130,11 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             }
             Ok(Status::Success)
         }
-        Err(TranslateError::Empty) => {
+        Ok(_) => anyhow::bail!("the offline translator gave another translator's record"),
+        Err(limp_pipeline::Error::Translate(TranslateError::Empty)) => {
             anyhow::bail!("--instruction: {}", TranslateError::Empty)
         }
-        Err(e) => {
+        Err(limp_pipeline::Error::Translate(e)) => {
             let mut err = std::io::stderr().lock();
             writeln!(err, "limp translate: {e}")?;
             if let TranslateError::NotUnderstood { span, .. } = &e {
@@ -151,6 +149,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             }
             Ok(Status::NoAnswer)
         }
+        Err(e) => Err(e.into()),
     }
 }
 
@@ -174,14 +173,21 @@ fn default_scenes_dir(set: &Path) -> PathBuf {
 }
 
 fn evaluate(
-    translator: &dyn Translator,
+    translator: &dyn limp_translate::Translator,
     path: &Path,
     options: &EvalOptions,
     out: &mut impl Write,
 ) -> anyhow::Result<Status> {
     let set = limp_translate::eval::load(path)?;
     let check = match &options.scenes {
-        Some(dir) => Some(FixturePlans::open(dir)?),
+        Some(dir) => {
+            anyhow::ensure!(
+                dir.is_dir(),
+                "the scenes folder {} does not exist (give --scenes DIR or --no-plan)",
+                dir.display()
+            );
+            Some(FixturePlans::open(dir)?)
+        }
         None => None,
     };
     let report = limp_translate::eval::evaluate(
@@ -190,8 +196,8 @@ fn evaluate(
         check.as_ref().map(|c| c as &dyn PlanCheck),
     )
     .with_context(|| format!("evaluating {}", path.display()))?;
-    if let Some(e) = check.as_ref().and_then(|c| c.failure.borrow_mut().take()) {
-        return Err(e);
+    if let Some(e) = check.as_ref().and_then(FixturePlans::take_failure) {
+        return Err(e.into());
     }
     if options.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
@@ -240,172 +246,5 @@ fn verdict_text(v: &PlanVerdict) -> String {
         PlanVerdict::Rejected { reason } => format!("rejected by the verifier: {reason}"),
         PlanVerdict::ViolatesGold { reason } => format!("violates the gold formula: {reason}"),
         PlanVerdict::Error { reason } => format!("cannot plan: {reason}"),
-    }
-}
-
-/// The plan check of `--eval`: the fixture scenes of a folder, loaded once each, and
-/// the coverage table saying which scene each instruction belongs to.
-struct FixturePlans {
-    dir: PathBuf,
-    /// Instruction id (normalised, `NLMD-1`) -> scene stem.
-    scene_of: BTreeMap<String, String>,
-    scenes: RefCell<BTreeMap<String, Scene>>,
-    config: PlannerConfig,
-    /// A scene that failed to load (bad input, reported after the evaluation).
-    failure: RefCell<Option<anyhow::Error>>,
-}
-
-/// `NLMD-01` and `NLMD-1` are the same instruction.
-fn normalise_id(id: &str) -> String {
-    match id.rsplit_once('-') {
-        Some((category, number)) => match number.parse::<u32>() {
-            Ok(n) => format!("{category}-{n}"),
-            Err(_) => id.to_owned(),
-        },
-        None => id.to_owned(),
-    }
-}
-
-impl FixturePlans {
-    /// Reads `dir/coverage.json` (optional: without it only instructions that name their
-    /// scene are planned).
-    fn open(dir: &Path) -> anyhow::Result<Self> {
-        anyhow::ensure!(
-            dir.is_dir(),
-            "the scenes folder {} does not exist (give --scenes DIR or --no-plan)",
-            dir.display()
-        );
-        let coverage = dir.join("coverage.json");
-        let mut scene_of = BTreeMap::new();
-        if coverage.is_file() {
-            let text = std::fs::read_to_string(&coverage)
-                .with_context(|| format!("cannot read {}", coverage.display()))?;
-            let value: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("{} is not JSON", coverage.display()))?;
-            let entries = value
-                .get("instructions")
-                .and_then(serde_json::Value::as_array)
-                .with_context(|| format!("{}: no `instructions` array", coverage.display()))?;
-            for (k, entry) in entries.iter().enumerate() {
-                let field = |name: &str| {
-                    entry
-                        .get(name)
-                        .and_then(serde_json::Value::as_str)
-                        .with_context(|| {
-                            format!(
-                                "{}: instructions[{k}] has no string `{name}`",
-                                coverage.display()
-                            )
-                        })
-                };
-                scene_of.insert(normalise_id(field("id")?), field("scene")?.to_owned());
-            }
-        }
-        Ok(Self {
-            dir: dir.to_path_buf(),
-            scene_of,
-            scenes: RefCell::new(BTreeMap::new()),
-            config: PlannerConfig::default(),
-            failure: RefCell::new(None),
-        })
-    }
-
-    fn scene_name(&self, instruction: &LabelledInstruction) -> Option<String> {
-        instruction
-            .scene
-            .clone()
-            .or_else(|| self.scene_of.get(&normalise_id(&instruction.id)).cloned())
-    }
-
-    /// Plans `formula` in `scene` and checks the plan against `gold`.
-    fn check_in(
-        &self,
-        scene: &Scene,
-        instruction: &LabelledInstruction,
-        formula: &Formula<Atom>,
-        gold: &Formula<Atom>,
-    ) -> PlanVerdict {
-        let map = scene.semantic_map();
-        let grounder = Grounder::new(&map, Frame::Viewer(scene.robot_start()));
-        let env = crate::commands::plan::environment(scene);
-        let outcome = limp_planner::plan(
-            formula,
-            Some(&instruction.text),
-            scene.name(),
-            &env,
-            &grounder,
-            &self.config,
-        );
-        let plan = match outcome {
-            Err(e) => {
-                return PlanVerdict::Error {
-                    reason: e.to_string(),
-                };
-            }
-            Ok(PlanOutcome::Infeasible(why)) => {
-                return PlanVerdict::NoPlan {
-                    reason: why.to_string(),
-                };
-            }
-            Ok(PlanOutcome::Planned(plan)) => plan,
-        };
-        if !plan.verified {
-            return PlanVerdict::Rejected {
-                reason: plan
-                    .verification_error
-                    .unwrap_or_else(|| "no reason given".to_owned()),
-            };
-        }
-        let steps = plan.steps.len();
-        if formula != gold {
-            let mut against_gold = plan;
-            against_gold.formula = gold.to_string();
-            match limp_planner::verify_plan(&against_gold, &env, &grounder, self.config.trace_step)
-            {
-                Ok(Ok(())) => {}
-                Ok(Err(violation)) => {
-                    return PlanVerdict::ViolatesGold {
-                        reason: violation.to_string(),
-                    };
-                }
-                Err(e) => {
-                    return PlanVerdict::ViolatesGold {
-                        reason: e.to_string(),
-                    };
-                }
-            }
-        }
-        PlanVerdict::Success { steps }
-    }
-}
-
-impl PlanCheck for FixturePlans {
-    fn check(
-        &self,
-        instruction: &LabelledInstruction,
-        formula: &Formula<Atom>,
-        gold: &Formula<Atom>,
-    ) -> Option<PlanVerdict> {
-        let name = self.scene_name(instruction)?;
-        let mut scenes = self.scenes.borrow_mut();
-        if !scenes.contains_key(&name) {
-            let path = self.dir.join(format!("{name}.json"));
-            match Scene::from_spec_file(&path) {
-                Ok(scene) => {
-                    scenes.insert(name.clone(), scene);
-                }
-                Err(e) => {
-                    let error = anyhow::Error::new(e).context(format!(
-                        "cannot read the scene {} of {}",
-                        path.display(),
-                        instruction.id
-                    ));
-                    self.failure.borrow_mut().get_or_insert(error);
-                    return None;
-                }
-            }
-        }
-        let scene = scenes.get(&name)?;
-        Some(self.check_in(scene, instruction, formula, gold))
     }
 }

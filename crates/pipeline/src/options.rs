@@ -1,0 +1,132 @@
+//! The settings of one pipeline run, with the CLI's documented defaults.
+
+use limp_crd::{ComparatorConfig, Frame};
+use limp_planner::PlannerConfig;
+use limp_scene_io::Scene;
+
+/// How far a navigation subgoal's FMT* sample budget may grow when it fails: the first
+/// try uses [`Options::fmt_samples`], doubled on failure up to this many times that.
+pub const SAMPLE_GROWTH: usize = 8;
+
+/// Where "left", "in front" and "above" are read.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum FrameChoice {
+    /// The robot's start pose (REP-103: x forward, y left, z up).
+    #[default]
+    Viewer,
+    /// The scene's map frame.
+    Map,
+}
+
+impl FrameChoice {
+    /// The comparator frame this choice selects in `scene` (the viewer is the robot's
+    /// start).
+    #[must_use]
+    pub fn in_scene(self, scene: &Scene) -> Frame {
+        match self {
+            FrameChoice::Viewer => Frame::Viewer(scene.robot_start()),
+            FrameChoice::Map => Frame::Map,
+        }
+    }
+
+    /// The name the CLI and Python use: `"viewer"` or `"map"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            FrameChoice::Viewer => "viewer",
+            FrameChoice::Map => "map",
+        }
+    }
+}
+
+impl std::str::FromStr for FrameChoice {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "viewer" => Ok(FrameChoice::Viewer),
+            "map" => Ok(FrameChoice::Map),
+            other => Err(format!(
+                "unknown frame {other:?}: expected \"viewer\" or \"map\""
+            )),
+        }
+    }
+}
+
+/// Every setting a shell can change, for grounding, planning and verification alike.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// θ: `near[x]` holds within this many metres of x, in the plane (1.0).
+    pub near: f64,
+    /// FMT* samples per navigation subgoal, grown on failure up to [`SAMPLE_GROWTH`]
+    /// times (2000).
+    pub fmt_samples: usize,
+    /// Seed of FMT*'s sampler: equal seeds give equal plans (0).
+    pub seed: u64,
+    /// Where the comparators read directions (the viewer).
+    pub frame: FrameChoice,
+    /// The comparator thresholds (their documented defaults).
+    pub comparators: ComparatorConfig,
+    /// Spacing of the verifier's dense re-reading of paths, metres (0.025).
+    pub trace_step: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        let planner = PlannerConfig::default();
+        Self {
+            near: planner.near_threshold,
+            fmt_samples: planner.samples,
+            seed: planner.seed,
+            frame: FrameChoice::default(),
+            comparators: ComparatorConfig::default(),
+            trace_step: planner.trace_step,
+        }
+    }
+}
+
+impl Options {
+    /// The planner's configuration for these options.
+    #[must_use]
+    pub fn planner_config(&self) -> PlannerConfig {
+        PlannerConfig {
+            near_threshold: self.near,
+            samples: self.fmt_samples,
+            max_samples: self.fmt_samples.saturating_mul(SAMPLE_GROWTH),
+            seed: self.seed,
+            trace_step: self.trace_step,
+            ..PlannerConfig::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_options_are_the_planners_defaults() {
+        assert_eq!(
+            Options::default().planner_config(),
+            PlannerConfig::default()
+        );
+    }
+
+    #[test]
+    fn frames_parse_by_name() {
+        for frame in [FrameChoice::Viewer, FrameChoice::Map] {
+            assert_eq!(frame.name().parse::<FrameChoice>(), Ok(frame));
+        }
+        let err = "robot".parse::<FrameChoice>().unwrap_err();
+        assert!(err.contains("\"robot\""), "{err}");
+    }
+
+    #[test]
+    fn the_sample_budget_saturates() {
+        let options = Options {
+            fmt_samples: usize::MAX / 2,
+            ..Options::default()
+        };
+        assert_eq!(options.planner_config().max_samples, usize::MAX);
+    }
+}

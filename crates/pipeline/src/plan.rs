@@ -1,0 +1,66 @@
+//! Planning a formula in a scene and verifying any plan against a scene, with the
+//! environment, grounder and planner configuration built one way.
+
+use limp_ltl::{Atom, Formula};
+use limp_planner::{Environment, Plan, PlanOutcome, StepMap, Violation};
+use limp_scene_io::Scene;
+
+use crate::error::{Error, Result};
+use crate::ground::grounder;
+use crate::options::Options;
+
+/// What one planning request answers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanRun {
+    /// A plan (already verified: see `plan.verified`), or why none exists.
+    pub outcome: PlanOutcome,
+    /// The TPSM and goal region of every navigation step of the plan (empty when no
+    /// plan exists), for viewers such as the plan MCAP.
+    pub maps: Vec<StepMap>,
+}
+
+/// The planning environment of a scene: its navigation grid, the robot's start and
+/// footprint.
+fn environment(scene: &Scene) -> Environment<'_> {
+    Environment::new(scene.nav_grid(), scene.robot().start, scene.robot_radius())
+}
+
+/// Plans `formula` (translated from `instruction`, when there was one) in `scene`.
+///
+/// # Errors
+/// [`Error::Plan`] when the formula is not a task, a referent grounds to nothing, or an
+/// option is out of range. No plan within the search bounds is
+/// [`PlanOutcome::Infeasible`], not an error.
+pub fn plan(
+    scene: &Scene,
+    formula: &Formula<Atom>,
+    instruction: Option<&str>,
+    options: &Options,
+) -> Result<PlanRun> {
+    let map = scene.semantic_map();
+    let grounder = grounder(scene, &map, options);
+    let (outcome, maps) = limp_planner::plan_with_maps(
+        formula,
+        instruction,
+        scene.name(),
+        &environment(scene),
+        &grounder,
+        &options.planner_config(),
+    )
+    .map_err(Error::Plan)?;
+    Ok(PlanRun { outcome, maps })
+}
+
+/// Re-verifies `plan` in `scene`, however it was made: collisions, skill preconditions
+/// and the task automaton of the plan's formula, read densely every
+/// [`Options::trace_step`]. The inner result is the verdict.
+///
+/// # Errors
+/// [`Error::Verify`] when the plan's formula does not parse or is not a task, or a
+/// referent grounds to nothing.
+pub fn verify(plan: &Plan, scene: &Scene, options: &Options) -> Result<Result<(), Violation>> {
+    let map = scene.semantic_map();
+    let grounder = grounder(scene, &map, options);
+    limp_planner::verify_plan(plan, &environment(scene), &grounder, options.trace_step)
+        .map_err(Error::Verify)
+}

@@ -1,0 +1,184 @@
+//! From English to the formula to plan: the offline translator or the LLM, the
+//! verification dialog (seed Listing 4) over streams the shell gives, or one of the
+//! NLMap-SayCan / Code-as-Policies baselines.
+
+use std::io::{BufRead, Write};
+
+use limp_ltl::{Atom, Formula};
+use limp_translate::dialog::{self, DialogOptions, FnReviser, LlmReviser, Reviser};
+use limp_translate::llm::baselines::{self, Baseline, BaselinePlan};
+use limp_translate::llm::{ChatClient, LlmConfig, LlmError, LlmTranslation, LlmTranslator};
+use limp_translate::{OfflineTranslator, Translation, Translator as _};
+
+use crate::error::{Error, Result};
+
+/// Which translator turns the instruction into CRD-LTL.
+#[derive(Debug, Clone)]
+pub enum Translator {
+    /// The deterministic offline translator (no network).
+    Offline,
+    /// Two-stage prompting of an OpenAI-compatible LLM.
+    Llm(LlmConfig),
+    /// One of the paper's LLM baselines (seed Listings 6, 7): the LLM lists the skill
+    /// steps, and their sequencing formula is planned with LIMP's grounding, FMT* and
+    /// verifier. No dialog.
+    Baseline {
+        /// NLMap-SayCan or Code-as-Policies.
+        baseline: Baseline,
+        /// How to reach the LLM.
+        config: LlmConfig,
+    },
+}
+
+/// The verification dialog's streams: questions go to `output`, answers (`y`/`n`, then
+/// a correction) are read from `input` line by line.
+pub struct Dialog<'a> {
+    /// Where answers are read.
+    pub input: &'a mut dyn BufRead,
+    /// Where the referents, subgoals and questions are written.
+    pub output: &'a mut dyn Write,
+    /// Accept every question without reading `input`.
+    pub yes: bool,
+}
+
+impl std::fmt::Debug for Dialog<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Dialog").field("yes", &self.yes).finish()
+    }
+}
+
+impl Dialog<'_> {
+    /// Runs the dialog on `formula`; a rejection asks `reviser` for a new formula.
+    fn run(
+        &mut self,
+        instruction: &str,
+        formula: Formula<Atom>,
+        reviser: &mut dyn Reviser,
+    ) -> Result<Formula<Atom>> {
+        let options = DialogOptions {
+            yes: self.yes,
+            ..DialogOptions::default()
+        };
+        let outcome = dialog::verify(
+            &mut self.input,
+            &mut self.output,
+            instruction,
+            formula,
+            &dialog::task_structure,
+            reviser,
+            options,
+        )?;
+        Ok(outcome.formula)
+    }
+}
+
+/// What a translator made of an instruction, after the dialog when one ran.
+#[derive(Debug, Clone)]
+pub struct Translated {
+    /// The formula to plan (the one the person accepted).
+    pub formula: Formula<Atom>,
+    /// The translator's own record.
+    pub record: TranslationRecord,
+}
+
+/// A translator's record of how it got to the formula.
+#[derive(Debug, Clone)]
+pub enum TranslationRecord {
+    /// The offline translator: referents, subgoals, and what each phrase became.
+    Offline(Translation),
+    /// The LLM: both stages' prompts, samples and votes, and the corrections.
+    Llm(LlmTranslation),
+    /// A baseline: its skill steps, prompt and answers.
+    Baseline(BaselinePlan),
+}
+
+/// Translates `instruction` with `translator`; with a `dialog`, the person verifies the
+/// referents and subgoals, and a rejection re-translates (the offline translator reads
+/// the corrected instruction; the LLM is reprompted with seed Listing 3).
+///
+/// # Errors
+/// [`Error::Translate`] when the offline translator refuses, [`Error::LlmSetup`] /
+/// [`Error::Llm`] when the LLM cannot be reached or gives no valid formula,
+/// [`Error::Baseline`] / [`Error::EmptyBaseline`] when a baseline fails or lists no
+/// step, [`Error::Dialog`] when the dialog cannot go on.
+pub fn translate(
+    instruction: &str,
+    translator: &Translator,
+    dialog: Option<Dialog<'_>>,
+) -> Result<Translated> {
+    match translator {
+        Translator::Offline => translate_offline(instruction, dialog),
+        Translator::Llm(config) => translate_llm(config, instruction, dialog),
+        Translator::Baseline { baseline, config } => plan_baseline(config, *baseline, instruction),
+    }
+}
+
+fn translate_offline(instruction: &str, dialog: Option<Dialog<'_>>) -> Result<Translated> {
+    let translator = OfflineTranslator::new();
+    let translation = translator.translate(instruction)?;
+    let Some(mut dialog) = dialog else {
+        return Ok(Translated {
+            formula: translation.formula.clone(),
+            record: TranslationRecord::Offline(translation),
+        });
+    };
+    let formula = translation.formula.clone();
+    let mut latest = translation;
+    let mut reviser = FnReviser::new("Please type the corrected instruction:", |_, text: &str| {
+        let t = translator.translate(text).map_err(|e| e.to_string())?;
+        let formula = t.formula.clone();
+        latest = t;
+        Ok(formula)
+    });
+    dialog.run(instruction, formula, &mut reviser)?;
+    drop(reviser);
+    Ok(Translated {
+        formula: latest.formula.clone(),
+        record: TranslationRecord::Offline(latest),
+    })
+}
+
+fn translate_llm(
+    config: &LlmConfig,
+    instruction: &str,
+    dialog: Option<Dialog<'_>>,
+) -> Result<Translated> {
+    let translator = LlmTranslator::new(config).map_err(Error::LlmSetup)?;
+    let translation = translator.translate(instruction).map_err(Error::Llm)?;
+    let Some(mut dialog) = dialog else {
+        return Ok(Translated {
+            formula: translation.formula.clone(),
+            record: TranslationRecord::Llm(translation),
+        });
+    };
+    let mut reviser = LlmReviser::new(&translator, translation);
+    let formula = reviser.current.formula.clone();
+    let formula = dialog.run(instruction, formula, &mut reviser)?;
+    Ok(Translated {
+        formula,
+        record: TranslationRecord::Llm(reviser.current),
+    })
+}
+
+/// The LLM configuration from `LIMP_LLM_BASE_URL`, `LIMP_LLM_MODEL` and
+/// `LIMP_LLM_API_KEY`; a given `base_url` or `model` wins over its variable.
+///
+/// # Errors
+/// [`LlmError`] when the endpoint or model is missing or malformed.
+pub fn llm_config_from_env(
+    base_url: Option<String>,
+    model: Option<String>,
+) -> Result<LlmConfig, LlmError> {
+    LlmConfig::from_lookup(|name| std::env::var(name).ok(), base_url, model)
+}
+
+/// Runs a baseline planner: its skill steps and the sequencing formula they amount to.
+fn plan_baseline(config: &LlmConfig, baseline: Baseline, instruction: &str) -> Result<Translated> {
+    let client = ChatClient::new(config).map_err(Error::LlmSetup)?;
+    let plan = baselines::plan(&client, baseline, instruction).map_err(Error::Baseline)?;
+    let formula = plan.formula().ok_or(Error::EmptyBaseline)?;
+    Ok(Translated {
+        formula,
+        record: TranslationRecord::Baseline(plan),
+    })
+}

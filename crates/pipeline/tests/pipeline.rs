@@ -1,0 +1,206 @@
+//! The façade end to end on the fixture scenes: every scene form loads to the same
+//! scene, translation (with and without the dialog), grounding, planning and
+//! verification compose as the CLI and Python expect, and bad input names its cause.
+
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+use limp_pipeline::{
+    Dialog, Error, FrameChoice, Options, PlanOutcome, TranslationRecord, Translator, Violation,
+};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenes")
+        .join(name)
+}
+
+const LEFT_OF: &str = "chair::isleftof(coffee_table)";
+const RIGHT_OF: &str = "chair::isrightof(coffee_table)";
+
+const BRING: &str =
+    "Bring the green plush toy to the whiteboard in front of it, but stay away from the red sofa";
+
+#[test]
+fn a_scene_spec_and_its_mcap_plan_alike() {
+    let spec = limp_pipeline::load_scene(&fixture("lab_lounge.json")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("lab_lounge.mcap");
+    limp_scene_io::write_scene_mcap(&spec, &mcap).unwrap();
+    let read = limp_pipeline::load_scene(&mcap).unwrap();
+    let formula = limp_pipeline::translate(BRING, &Translator::Offline, None)
+        .unwrap()
+        .formula;
+    let options = Options::default();
+    let plans: Vec<String> = [&spec, &read]
+        .iter()
+        .map(|scene| {
+            let run = limp_pipeline::plan(scene, &formula, Some(BRING), &options).unwrap();
+            let PlanOutcome::Planned(plan) = run.outcome else {
+                panic!("no plan")
+            };
+            assert!(plan.verified, "{:?}", plan.verification_error);
+            // One TPSM per navigation step, each on the scene's navigation grid.
+            let navigation = plan.steps.iter().filter(|s| s.path.is_some()).count();
+            assert_eq!(run.maps.len(), navigation);
+            let [w, h] = scene.nav_grid().dims();
+            for map in &run.maps {
+                assert_eq!(map.tpsm.values().len(), w * h);
+                assert!(!map.goal_cells.is_empty());
+            }
+            plan.to_json().unwrap()
+        })
+        .collect();
+    assert_eq!(plans[0], plans[1]);
+}
+
+#[test]
+fn a_plan_verifies_and_a_tampered_one_does_not() {
+    let scene = limp_pipeline::load_scene(&fixture("home.json")).unwrap();
+    let formula = limp_ltl::parse("F near[fridge] & G !near[toilet]").unwrap();
+    let options = Options::default();
+    let run = limp_pipeline::plan(&scene, &formula, None, &options).unwrap();
+    let PlanOutcome::Planned(plan) = run.outcome else {
+        panic!("no plan")
+    };
+    assert_eq!(
+        limp_pipeline::verify(&plan, &scene, &options).unwrap(),
+        Ok(())
+    );
+    let mut shortened = plan.clone();
+    shortened.steps.truncate(0);
+    assert!(matches!(
+        limp_pipeline::verify(&shortened, &scene, &options).unwrap(),
+        Err(Violation::Unfinished { .. })
+    ));
+    let mut unknown = plan;
+    unknown.formula = "F near[unicorn]".to_owned();
+    assert!(matches!(
+        limp_pipeline::verify(&unknown, &scene, &options),
+        Err(Error::Verify(_))
+    ));
+}
+
+#[test]
+fn options_change_the_plan_they_name() {
+    let scene = limp_pipeline::load_scene(&fixture("home.json")).unwrap();
+    let formula = limp_ltl::parse("F near[fridge]").unwrap();
+    let plan = |options: &Options| {
+        let PlanOutcome::Planned(plan) = limp_pipeline::plan(&scene, &formula, None, options)
+            .unwrap()
+            .outcome
+        else {
+            panic!("no plan")
+        };
+        plan
+    };
+    let default = plan(&Options::default());
+    let loose = plan(&Options {
+        near: 1.5,
+        ..Options::default()
+    });
+    assert_eq!(default.near_threshold, 1.0);
+    assert_eq!(loose.near_threshold, 1.5);
+    assert!(loose.total_length_m < default.total_length_m);
+    let bad = limp_pipeline::plan(
+        &scene,
+        &formula,
+        None,
+        &Options {
+            fmt_samples: 0,
+            ..Options::default()
+        },
+    );
+    assert!(matches!(bad, Err(Error::Plan(_))));
+}
+
+#[test]
+fn grounding_reads_the_frame_and_reports_why_nothing_matches() {
+    let scene = limp_pipeline::load_scene(&fixture("apartment.json")).unwrap();
+    let chair = limp_crd::parse_referent("chair").unwrap();
+    let all = limp_pipeline::ground(&scene, &chair, &Options::default()).unwrap();
+    assert!(all.failure.is_none());
+    assert!(!all.resolution.ids.is_empty());
+    let unicorn = limp_crd::parse_referent("unicorn").unwrap();
+    let none = limp_pipeline::ground(&scene, &unicorn, &Options::default()).unwrap();
+    assert!(matches!(
+        none.failure,
+        Some(limp_crd::Error::UnknownLabel { .. })
+    ));
+    // `apartment`'s robot faces west (yaw π): the viewer's left is the map's right.
+    let ids = |crd: &str, frame| {
+        let options = Options {
+            frame,
+            ..Options::default()
+        };
+        let referent = limp_crd::parse_referent(crd).unwrap();
+        limp_pipeline::ground(&scene, &referent, &options)
+            .unwrap()
+            .resolution
+            .ids
+    };
+    let viewer_left = ids(LEFT_OF, FrameChoice::Viewer);
+    assert!(!viewer_left.is_empty());
+    assert_eq!(viewer_left, ids(RIGHT_OF, FrameChoice::Map));
+    assert_ne!(viewer_left, ids(LEFT_OF, FrameChoice::Map));
+}
+
+#[test]
+fn the_dialog_runs_on_the_streams_given() {
+    let mut input = Cursor::new(b"y\ny\n".to_vec());
+    let mut output = Vec::new();
+    let translated = limp_pipeline::translate(
+        "go to the fridge",
+        &Translator::Offline,
+        Some(Dialog {
+            input: &mut input,
+            output: &mut output,
+            yes: false,
+        }),
+    )
+    .unwrap();
+    let shown = String::from_utf8(output).unwrap();
+    assert!(shown.contains("fridge"), "{shown}");
+    assert_eq!(translated.formula.to_string(), "F near[fridge]");
+    assert!(matches!(translated.record, TranslationRecord::Offline(_)));
+
+    // A rejection reads the corrected instruction and translates it.
+    let mut input = Cursor::new(b"n\ngo to the sink\ny\ny\n".to_vec());
+    let mut output = Vec::new();
+    let corrected = limp_pipeline::translate(
+        "go to the fridge",
+        &Translator::Offline,
+        Some(Dialog {
+            input: &mut input,
+            output: &mut output,
+            yes: false,
+        }),
+    )
+    .unwrap();
+    assert_eq!(corrected.formula.to_string(), "F near[sink]");
+
+    // Input that ends before an answer is an error, not a guess.
+    let mut input = Cursor::new(Vec::new());
+    let mut output = Vec::new();
+    let ended = limp_pipeline::translate(
+        "go to the fridge",
+        &Translator::Offline,
+        Some(Dialog {
+            input: &mut input,
+            output: &mut output,
+            yes: false,
+        }),
+    );
+    assert!(matches!(ended, Err(Error::Dialog(_))));
+}
+
+#[test]
+fn bad_input_names_its_cause() {
+    let missing = limp_pipeline::load_scene(Path::new("/nonexistent/scene.json")).unwrap_err();
+    assert!(matches!(missing, Error::Scene { .. }));
+    assert!(missing.to_string().contains("/nonexistent/scene.json"));
+    let refused = limp_pipeline::translate("", &Translator::Offline, None).unwrap_err();
+    assert!(matches!(refused, Error::Translate(_)));
+    let config = limp_pipeline::llm_config_from_env(Some("not a url".to_owned()), None);
+    assert!(config.is_err());
+}
