@@ -68,12 +68,12 @@ def test_options_reach_both_shells_alike(home_path: Path, home: limp_py.Scene, t
     goal = "F near[fridge] & G !near[toilet]"
     out = tmp_path / "plan.json"
     code, text, stderr = _cli(
-        ["--map", str(home_path), "--ltl", goal, "--seed", "7", "--near", "0.8",
+        ["--map", str(home_path), "--ltl", goal, "--seed", "7", "--near", "1.2",
          "--fmt-samples", "500", "--frame", frame, "--comparator-threshold", "isnextto=0.7"],
         out,
     )
     assert code == 0, stderr
-    py = limp_py.plan(home, formula=goal, seed=7, near=0.8, fmt_samples=500, frame=frame,
+    py = limp_py.plan(home, formula=goal, seed=7, near=1.2, fmt_samples=500, frame=frame,
                       thresholds={"isnextto": 0.7})
     assert text == py.to_json() + "\n"
 

@@ -1,6 +1,6 @@
 //! Printers: HOA v1 (Hanoi Omega-Automata, readable by Spot's `autfilt`), Graphviz DOT
 //! and JSON, for the TGBA/BA and for the task automaton. Printers are functions, not
-//! methods (STYLE §3).
+//! methods, so that the automata stay plain data.
 //!
 //! The task automaton is printed to HOA as a deterministic, complete automaton with
 //! state-based Büchi acceptance on its accepting states; read it as a DFA: a finite

@@ -1,5 +1,5 @@
 //! One Python exception class per Rust error kind, all under `limp_py.LimpError`, and the
-//! conversions from each crate's `Error` (STYLE §4). Context travels as attributes
+//! conversions from each crate's `Error`. Context travels as attributes
 //! (`LtlSyntaxError.span`, `SceneError.field`, `GroundingError.closest`), not only text.
 
 use pyo3::exceptions::PyException;

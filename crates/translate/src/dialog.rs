@@ -213,14 +213,15 @@ fn map_atoms<A, B>(f: &Formula<A>, g: &impl Fn(&A) -> B) -> Formula<B> {
 /// selected path, or why there is none.
 pub type TaskStructure<'a> = dyn Fn(&Formula<Atom>) -> Result<Vec<Formula<Atom>>, String> + 'a;
 
-/// The task structure shown in the dialog: the guards along the cheapest path of the
-/// task automaton from its initial state to an accepting state.
+/// The task structure shown in the dialog: the guards along the first of the task
+/// automaton's accepting paths ([`TaskAutomaton::accepting_paths`]), the cheapest.
 ///
 /// A transition costs the square of the number of positive literals of its smallest
 /// cube (at least 1), so a path that achieves one thing per subgoal (`A & !B`, then
-/// `B & !C`, ...) is preferred to one letter that makes everything true at once; ties
-/// go to the lower state ids. Transitions into the "violated" sink and self-loops are
-/// never taken. An initial state that already accepts gives no subgoals.
+/// `B & !C`, ...) is preferred to one letter that makes everything true at once; among
+/// equally cheap paths the first found wins (deterministic). Transitions into the
+/// "violated" sink and self-loops are never taken. An initial state that already accepts
+/// gives no subgoals.
 pub fn task_structure(formula: &Formula<Atom>) -> Result<Vec<Formula<Atom>>, String> {
     let task = TaskAutomaton::new(formula).map_err(|e| e.to_string())?;
     let states = if task.is_accepting(task.initial()) {
