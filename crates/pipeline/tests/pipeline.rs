@@ -6,7 +6,8 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use limp_pipeline::{
-    Dialog, Error, FrameChoice, Options, PlanOutcome, TranslationRecord, Translator, Violation,
+    Dialog, Error, FrameChoice, Options, PlanOutcome, Translated, TranslationRecord, Translator,
+    Violation,
 };
 
 fn fixture(name: &str) -> PathBuf {
@@ -145,9 +146,10 @@ fn grounding_reads_the_frame_and_reports_why_nothing_matches() {
     assert_ne!(viewer_left, ids(LEFT_OF, FrameChoice::Map));
 }
 
-#[test]
-fn the_dialog_runs_on_the_streams_given() {
-    let mut input = Cursor::new(b"y\ny\n".to_vec());
+/// Translates "go to the fridge" offline with a dialog reading `answers`; what the dialog
+/// showed and the result.
+fn translate_with_answers(answers: &[u8]) -> (String, limp_pipeline::Result<Translated>) {
+    let mut input = Cursor::new(answers.to_vec());
     let mut output = Vec::new();
     let translated = limp_pipeline::translate(
         "go to the fridge",
@@ -157,40 +159,24 @@ fn the_dialog_runs_on_the_streams_given() {
             output: &mut output,
             yes: false,
         }),
-    )
-    .unwrap();
-    let shown = String::from_utf8(output).unwrap();
+    );
+    (String::from_utf8_lossy(&output).into_owned(), translated)
+}
+
+#[test]
+fn the_dialog_runs_on_the_streams_given() {
+    let (shown, translated) = translate_with_answers(b"y\ny\n");
+    let translated = translated.unwrap();
     assert!(shown.contains("fridge"), "{shown}");
     assert_eq!(translated.formula.to_string(), "F near[fridge]");
     assert!(matches!(translated.record, TranslationRecord::Offline(_)));
 
     // A rejection reads the corrected instruction and translates it.
-    let mut input = Cursor::new(b"n\ngo to the sink\ny\ny\n".to_vec());
-    let mut output = Vec::new();
-    let corrected = limp_pipeline::translate(
-        "go to the fridge",
-        &Translator::Offline,
-        Some(Dialog {
-            input: &mut input,
-            output: &mut output,
-            yes: false,
-        }),
-    )
-    .unwrap();
-    assert_eq!(corrected.formula.to_string(), "F near[sink]");
+    let (_, corrected) = translate_with_answers(b"n\ngo to the sink\ny\ny\n");
+    assert_eq!(corrected.unwrap().formula.to_string(), "F near[sink]");
 
     // Input that ends before an answer is an error, not a guess.
-    let mut input = Cursor::new(Vec::new());
-    let mut output = Vec::new();
-    let ended = limp_pipeline::translate(
-        "go to the fridge",
-        &Translator::Offline,
-        Some(Dialog {
-            input: &mut input,
-            output: &mut output,
-            yes: false,
-        }),
-    );
+    let (_, ended) = translate_with_answers(b"");
     assert!(matches!(ended, Err(Error::Dialog(_))));
 }
 
