@@ -29,7 +29,8 @@ rust-test:
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "maturin>=1.16,<2" "pytest>=8" "mcap>=1.2" "mcap-protobuf-support>=0.5" "numpy>=1.24" "mypy>=1.10"
+	$(VENV)/bin/pip install -q "maturin>=1.16,<2" "pytest>=8" "mcap>=1.2" "mcap-protobuf-support>=0.5" "numpy>=1.24" "mypy>=1.10" \
+	  "bosdyn-client>=5,<6" "bosdyn-api>=5,<6" "bosdyn-core>=5,<6"
 	touch $@
 
 # The README's `pip install .`, with cargo's dev profile so that it reuses the test build.

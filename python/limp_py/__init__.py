@@ -13,6 +13,10 @@ True
 
 Every error is a subclass of :class:`LimpError`; syntax errors carry ``.span`` (a
 ``(start, end)`` byte range) and ``.source``.
+
+Robot execution: :class:`Executor` is the protocol the runtime monitor drives (see
+:mod:`limp_py.execute`); :mod:`limp_py.spot` (``pip install 'limp-py[spot]'``) drives a
+Boston Dynamics Spot. Faults raise :class:`ExecutionFault`.
 """
 
 from limp_py._native import (
@@ -47,10 +51,28 @@ from limp_py._native import (
     verify,
     verify_reason,
 )
+from limp_py.execute import (
+    ARRIVED,
+    DONE,
+    MOVING,
+    Blocked,
+    ExecutionFault,
+    Executor,
+    Failed,
+    Observation,
+    Sighting,
+)
 
 __all__ = [
+    "ARRIVED",
+    "DONE",
+    "MOVING",
     "Automaton",
+    "Blocked",
     "ConfigError",
+    "ExecutionFault",
+    "Executor",
+    "Failed",
     "Formula",
     "GroundingError",
     "InfeasibleError",
@@ -59,6 +81,7 @@ __all__ = [
     "LlmError",
     "LtlSyntaxError",
     "NoMatchError",
+    "Observation",
     "Plan",
     "PlanError",
     "PlanJsonError",
@@ -67,6 +90,7 @@ __all__ = [
     "SceneIoError",
     "SceneMcapError",
     "SceneSpecError",
+    "Sighting",
     "TaskError",
     "TranslationError",
     "UnknownLabelError",
