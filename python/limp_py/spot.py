@@ -191,7 +191,8 @@ def _as_transform(value: Any, name: str) -> npt.NDArray[np.float64]:
         if not np.allclose(se2[2], [0, 0, 1]):
             raise ValueError(f"{name}: a 3 x 3 SE2 matrix has last row (0, 0, 1)")
     elif m.shape != (4, 4):
-        raise ValueError(f"{name} must be a 4 x 4 or 3 x 3 matrix or (x, y, yaw), got shape {m.shape}")
+        raise ValueError(f"{name} must be a 4 x 4 or 3 x 3 matrix or (x, y, yaw), "
+                         f"got shape {m.shape}")
     if not np.all(np.isfinite(m)) or not np.allclose(m[3], [0, 0, 0, 1]):
         raise ValueError(f"{name} is not a homogeneous transform")
     r = m[:3, :3]
@@ -305,6 +306,15 @@ class _Nav:
     goal: tuple[float, float]  # map frame
     deadline: float  # monotonic
     blocked_since: float | None = None
+
+
+def _shutdown_robot(robot: Any) -> None:
+    """Stops a robot object's time-sync and token threads and closes its channels."""
+    try:
+        robot.__exit__(None, None, None)
+        robot.shutdown()
+    except Exception as exc:
+        _LOG.warning("Spot: shutting the robot object down failed: %s", exc)
 
 
 # --------------------------------------------------------------------------- executor
@@ -422,14 +432,19 @@ class SpotExecutor:
                                         category=DeprecationWarning)
                 sdk = bosdyn.client.create_standard_sdk(client_name)
             robot = sdk.create_robot(hostname)
-            robot.authenticate(username, password, timeout=kwargs.get("rpc_timeout", 5.0))
-            robot.time_sync.wait_for_sync(timeout_sec=time_sync_timeout)
-        except BosdynError as exc:
-            kind, message = _classify(exc)
-            raise SpotFault("connect", f"{hostname}: {message}", kind, exc) from exc
-        except Exception as exc:  # time_sync.TimedOutError and friends
+        except Exception as exc:
             raise SpotFault("connect", f"{hostname}: {type(exc).__name__}: {exc}",
                             "connection", exc) from exc
+        try:
+            robot.authenticate(username, password, timeout=kwargs.get("rpc_timeout", 5.0))
+            robot.time_sync.wait_for_sync(timeout_sec=time_sync_timeout)
+        except Exception as exc:  # bosdyn errors; time_sync.TimedOutError and friends
+            _shutdown_robot(robot)
+            if isinstance(exc, BosdynError):
+                kind, message = _classify(exc)
+            else:
+                kind, message = "connection", f"{type(exc).__name__}: {exc}"
+            raise SpotFault("connect", f"{hostname}: {message}", kind, exc) from exc
         kwargs.setdefault("owns_robot", True)
         return cls(robot, **kwargs)
 
@@ -490,11 +505,7 @@ class SpotExecutor:
             except Exception as exc:
                 _LOG.warning("Spot close: returning the lease failed: %s", exc)
         if self._owns_robot:
-            try:
-                self.robot.__exit__(None, None, None)  # stops time sync and token refresh
-                self.robot.shutdown()
-            except Exception as exc:
-                _LOG.warning("Spot close: shutting the robot down failed: %s", exc)
+            _shutdown_robot(self.robot)
 
     def __enter__(self) -> SpotExecutor:
         return self
@@ -872,7 +883,8 @@ class SpotExecutor:
         op = "release"
         self._check_lease(op)
         if self._held != object_id:
-            return Failed(f"not holding {object_id}" + (f" (holding {self._held})" if self._held else ""))
+            holding = f" (holding {self._held})" if self._held else ""
+            return Failed(f"not holding {object_id}{holding}")
         if place_id not in self._objects:
             return Failed(f"no position known for {place_id!r}")
         state = self._state(op)
@@ -913,8 +925,9 @@ class SpotExecutor:
         reason = self._await(op, self._command(op, pose_command), at_pose, self.arm_timeout,
                              "moving the hand above the place")
         if reason is None:
-            reason = self._await(op, self._command(op, RobotCommandBuilder.claw_gripper_open_command()),
-                                 opened, self.arm_timeout, "opening the gripper")
+            open_command = RobotCommandBuilder.claw_gripper_open_command()
+            reason = self._await(op, self._command(op, open_command), opened, self.arm_timeout,
+                                 "opening the gripper")
             if reason is None:
                 self._held = None
                 self._objects[object_id] = (px, py, pz)

@@ -132,6 +132,7 @@ class FakeSpot:
         self.block_after: float | None = None  # s into a trajectory: stop, goal blocked
         self.grasp_outcomes: list[int] = []  # per grasp request; default success
         self.skill_duration = 0.1
+        self.services = list(_SERVICES)  # those the directory lists
         self.holding = False
         self._ids = 0
         self._manip: dict[int, tuple[float, int]] = {}
@@ -213,15 +214,16 @@ class FakeSpot:
 
     def get_auth_token(self, request: Any, received: float) -> Any:
         self.logins.append((request.username, request.password))
-        response = auth_pb2.GetAuthTokenResponse(status=auth_pb2.GetAuthTokenResponse.STATUS_OK,
-                                                 token="fake-token")
+        status = auth_pb2.GetAuthTokenResponse
+        response = status(status=status.STATUS_OK if request.password == "secret"
+                          else status.STATUS_INVALID_LOGIN, token="fake-token")
         self.header(response, request, received)
         return response
 
     def entries(self) -> list[directory_pb2.ServiceEntry]:
         return [directory_pb2.ServiceEntry(name=c.default_service_name, type=c.service_type,
                                            authority=f"{c.default_service_name}.spot.robot")
-                for c in _SERVICES]
+                for c in self.services]
 
     def list_service_entries(self, request: Any, received: float) -> Any:
         response = directory_pb2.ListServiceEntriesResponse(service_entries=self.entries())
@@ -315,7 +317,8 @@ class FakeSpot:
                 x, y, yaw = _inverse(world_tform_body)  # body_tform_world
                 edge = snapshot.child_to_parent_edge_map[name]
                 edge.parent_frame_name = "body"
-                edge.parent_tform_child.CopyFrom(math_helpers.SE2Pose(x, y, yaw).get_closest_se3_transform().to_proto())
+                se3 = math_helpers.SE2Pose(x, y, yaw).get_closest_se3_transform()
+                edge.parent_tform_child.CopyFrom(se3.to_proto())
             state.manipulator_state.is_gripper_holding_item = self.holding
             response = robot_state_pb2.RobotStateResponse(robot_state=state)
             self.header(response, request, received)
@@ -408,19 +411,23 @@ class FakeSpot:
                 if cmd.overridden:
                     mobility.status = _FB.STATUS_COMMAND_OVERRIDDEN
                 elif blocked:
-                    traj.status, traj.final_goal_status = _SE2.STATUS_STOPPED, _SE2.FINAL_GOAL_STATUS_BLOCKED
+                    traj.status = _SE2.STATUS_STOPPED
+                    traj.final_goal_status = _SE2.FINAL_GOAL_STATUS_BLOCKED
                     traj.body_movement_status = _SE2.BODY_STATUS_SETTLED
                 elif now >= cmd.knots[-1][0]:
-                    traj.status, traj.final_goal_status = _SE2.STATUS_STOPPED, _SE2.FINAL_GOAL_STATUS_ACHIEVABLE
+                    traj.status = _SE2.STATUS_STOPPED
+                    traj.final_goal_status = _SE2.FINAL_GOAL_STATUS_ACHIEVABLE
                     traj.body_movement_status = _SE2.BODY_STATUS_SETTLED
                 elif cmd.end_time is not None and now > cmd.end_time:
                     mobility.status = _FB.STATUS_COMMAND_TIMED_OUT
                 else:
-                    traj.status, traj.final_goal_status = _SE2.STATUS_IN_PROGRESS, _SE2.FINAL_GOAL_STATUS_IN_PROGRESS
+                    traj.status = _SE2.STATUS_IN_PROGRESS
+                    traj.final_goal_status = _SE2.FINAL_GOAL_STATUS_IN_PROGRESS
                     traj.body_movement_status = _SE2.BODY_STATUS_MOVING
             elif cmd.kind == "stand":
                 sync.mobility_command_feedback.status = _FB.STATUS_PROCESSING
-                sync.mobility_command_feedback.stand_feedback.status = basic_command_pb2.StandCommand.Feedback.STATUS_IS_STANDING
+                stand = sync.mobility_command_feedback.stand_feedback
+                stand.status = basic_command_pb2.StandCommand.Feedback.STATUS_IS_STANDING
             elif cmd.kind in ("stop", "safe_power_off", "full_body"):
                 response.feedback.full_body_feedback.status = _FB.STATUS_PROCESSING
             elif cmd.kind == "arm_pose":
@@ -433,7 +440,8 @@ class FakeSpot:
                 arm = sync.arm_command_feedback
                 arm.status = _FB.STATUS_PROCESSING
                 named = arm_command_pb2.NamedArmPositionsCommand.Feedback
-                arm.named_arm_position_feedback.status = named.STATUS_COMPLETE if done else named.STATUS_IN_PROGRESS
+                arm.named_arm_position_feedback.status = (named.STATUS_COMPLETE if done
+                                                          else named.STATUS_IN_PROGRESS)
             elif cmd.kind.startswith("gripper"):
                 gripper = sync.gripper_command_feedback
                 gripper.status = _FB.STATUS_PROCESSING
@@ -447,7 +455,8 @@ class FakeSpot:
             response = manipulation_api_pb2.ManipulationApiResponse(
                 lease_use_result=self.lease_result(request.lease))
             self._ids += 1
-            outcome = self.grasp_outcomes.pop(0) if self.grasp_outcomes else _MANIP.MANIP_STATE_GRASP_SUCCEEDED
+            outcome = (self.grasp_outcomes.pop(0) if self.grasp_outcomes
+                       else _MANIP.MANIP_STATE_GRASP_SUCCEEDED)
             self._manip[self._ids] = (received, outcome)
             response.manipulation_cmd_id = self._ids
             self.header(response, request, received)
@@ -573,6 +582,15 @@ def test_connect_takes_the_lease_powers_on_stands_and_close_releases(fake: FakeS
     spot.close()  # twice is fine
 
 
+def test_a_bad_login_is_reported_and_the_lease_can_be_acquired(fake: FakeSpot) -> None:
+    with pytest.raises(SpotFault) as caught:
+        SpotExecutor.connect("127.0.0.1", "operator", "wrong")
+    assert caught.value.operation == "connect" and "InvalidLoginError" in str(caught.value)
+    assert fake.lease_ops == []
+    with connect(fake, take_lease=False):
+        assert fake.lease_ops[0] == "acquire"
+
+
 def test_start_path_sends_one_trajectory_through_the_map_frame(fake: FakeSpot) -> None:
     path = [(1.0, -2.0), (1.0, -1.0), (0.0, -1.0)]  # map frame, the robot's position first
     with connect(fake) as spot:
@@ -693,6 +711,14 @@ def test_no_grasp_solution_or_timeout_gives_failed(fake: FakeSpot, outcome: Any)
         else:
             assert "NO_SOLUTION" in result.reason
         assert spot.pick("unknown_thing") == Failed("no position known for 'unknown_thing'")
+
+
+def test_a_robot_without_an_arm_faults_on_pick(fake: FakeSpot) -> None:
+    fake.services.remove(ManipulationApiClient)
+    with connect(fake) as spot:
+        with pytest.raises(SpotFault, match="manipulation") as caught:
+            spot.pick("mug")
+        assert caught.value.operation == "pick"
 
 
 def test_release_moves_the_hand_above_the_place_opens_and_stows(fake: FakeSpot) -> None:
