@@ -24,7 +24,7 @@ use crate::error::{Error, Result};
 use crate::navigation::{CellGoal, TpsmChecker, dilate, free_sampling_cells};
 use crate::plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
 use crate::trace::Run;
-use crate::verify::verify;
+use crate::verify::verify_from;
 use crate::world::{GroundedAtom, World};
 
 /// Where the robot plans: the navigation grid, its start and its footprint.
@@ -186,9 +186,73 @@ pub fn plan_with_maps(
     grounder: &Grounder<'_>,
     config: &PlannerConfig,
 ) -> Result<(PlanOutcome, Vec<StepMap>)> {
+    plan_resumed(
+        formula,
+        instruction,
+        scene_name,
+        env,
+        grounder,
+        config,
+        None,
+    )
+}
+
+/// Where a replanned remainder starts: the automaton state the robot is really in, the
+/// last letter it read there, and the object it holds (the robot stands at the
+/// environment's start).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Resume {
+    /// The automaton state.
+    pub state: StateId,
+    /// The last letter read (`None` before the first).
+    pub last: Option<Letter>,
+    /// The scene id of the held object, if any.
+    pub held: Option<String>,
+}
+
+/// [`plan_with_maps`] for the rest of a task already under way: the search starts in
+/// `resume`'s automaton state, holding its object, at `env.start`; the plan's steps are
+/// the remainder only, verified from that state.
+///
+/// # Errors
+/// As [`plan`]; also [`Error::Config`] when `resume` names a state the automaton does
+/// not have or an object the scene does not have.
+pub fn plan_from(
+    formula: &Formula<Atom>,
+    instruction: Option<&str>,
+    scene_name: &str,
+    env: &Environment<'_>,
+    grounder: &Grounder<'_>,
+    config: &PlannerConfig,
+    resume: &Resume,
+) -> Result<(PlanOutcome, Vec<StepMap>)> {
+    plan_resumed(
+        formula,
+        instruction,
+        scene_name,
+        env,
+        grounder,
+        config,
+        Some(resume),
+    )
+}
+
+fn plan_resumed(
+    formula: &Formula<Atom>,
+    instruction: Option<&str>,
+    scene_name: &str,
+    env: &Environment<'_>,
+    grounder: &Grounder<'_>,
+    config: &PlannerConfig,
+    resume: Option<&Resume>,
+) -> Result<(PlanOutcome, Vec<StepMap>)> {
     config.validate()?;
     let task = TaskAutomaton::new(formula)?;
     let world = World::new(grounder, task.atoms(), config.near_threshold)?;
+    let initial = match resume {
+        None => Run::new(&task),
+        Some(r) => resumed_run(&task, &world, r)?,
+    };
     let mut search = Search {
         task: &task,
         world: &world,
@@ -199,7 +263,7 @@ pub fn plan_with_maps(
         failure: None,
         maps: Vec::new(),
     };
-    let mut run = Run::new(&task);
+    let mut run = initial.clone();
     if !env.grid.is_free(env.start, env.radius) {
         let why = Infeasibility {
             subgoal: "start".to_string(),
@@ -242,7 +306,7 @@ pub fn plan_with_maps(
         verified: false,
         verification_error: None,
     };
-    let verdict = verify(&plan, &task, &world, env, config.trace_step);
+    let verdict = verify_from(&plan, &task, &world, env, config.trace_step, initial);
     plan.verified = verdict.is_ok();
     plan.verification_error = verdict.err().map(|e| e.to_string());
     Ok((PlanOutcome::Planned(plan), search.maps))
@@ -266,6 +330,34 @@ pub(crate) fn referent_reports(world: &World<'_>) -> Vec<ReferentReport> {
                 .collect(),
         })
         .collect()
+}
+
+/// The run a [`Resume`] describes, checked against the automaton and the world.
+fn resumed_run(task: &TaskAutomaton<Atom>, world: &World<'_>, resume: &Resume) -> Result<Run> {
+    if resume.state >= task.state_count() {
+        return Err(Error::Config {
+            field: "resume.state",
+            reason: format!(
+                "the automaton has {} states, there is no state {}",
+                task.state_count(),
+                resume.state
+            ),
+        });
+    }
+    let held = match &resume.held {
+        None => None,
+        Some(id) => Some(world.index_of(id).ok_or_else(|| Error::Config {
+            field: "resume.held",
+            reason: format!("the scene has no object `{id}`"),
+        })?),
+    };
+    let mut run = Run::new(task);
+    run.state = resume.state;
+    run.states = vec![resume.state];
+    run.last.clone_from(&resume.last);
+    run.violated = task.is_violated(resume.state);
+    run.carry.held = held;
+    Ok(run)
 }
 
 /// How a transition is attempted.

@@ -117,8 +117,23 @@ pub fn verify(
     env: &Environment<'_>,
     trace_step: f64,
 ) -> std::result::Result<(), Violation> {
+    verify_from(plan, task, world, env, trace_step, Run::new(task))
+}
+
+/// [`verify`] for a plan that starts where `run` left off (a replanned remainder: the
+/// automaton state, last letter and held object of the run so far) at `env.start`.
+///
+/// # Errors
+/// The first [`Violation`] found.
+pub fn verify_from(
+    plan: &Plan,
+    task: &TaskAutomaton<Atom>,
+    world: &World<'_>,
+    env: &Environment<'_>,
+    trace_step: f64,
+    mut run: Run,
+) -> std::result::Result<(), Violation> {
     let step_len = trace_step.max(1e-3);
-    let mut run = Run::new(task);
     let mut pose = env.start;
     let check_point =
         |run: &Run, p: Point2<f64>, step: usize| -> std::result::Result<(), Violation> {

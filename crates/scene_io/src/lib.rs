@@ -33,7 +33,7 @@ pub mod urdf;
 pub use atomic::write_atomic;
 pub use error::{Error, FieldError, FieldErrors, Result};
 pub use plan_mcap::{PathLayer, PlanLayers, TpsmLayer, write_plan_mcap};
-pub use scene::{Aabb, Obstacle, Robot, Scene, SceneObject};
+pub use scene::{Aabb, Obstacle, Robot, Scene, SceneChanges, SceneObject};
 pub use scene_mcap::{
     read_scene_mcap, scene_from_mcap_bytes, scene_to_mcap_bytes, write_scene_mcap,
 };

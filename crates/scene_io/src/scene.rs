@@ -63,6 +63,17 @@ impl Aabb {
     }
 }
 
+/// What changed in a scene while a plan was carried out ([`Scene::with_changes`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneChanges {
+    /// Objects seen elsewhere: scene id and new box centre.
+    pub moved: Vec<(String, Point3<f64>)>,
+    /// Obstacle boxes the scene did not have.
+    pub added: Vec<Aabb>,
+    /// Where the robot stands now: x, y and heading.
+    pub robot_at: Option<(f64, f64, f64)>,
+}
+
 /// The robot: where it starts and how big it is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
@@ -484,6 +495,99 @@ impl Scene {
     /// The 2-D navigation grid for the robot's height band, with clearance.
     pub fn nav_grid(&self) -> &NavGrid {
         &self.nav
+    }
+
+    /// The scene as the robot found it while carrying out a plan: objects moved, obstacle
+    /// boxes added, and the robot standing elsewhere. The voxels are this scene's, with
+    /// the old boxes of moved obstacle objects cleared and the new boxes filled, so a
+    /// point-cloud scene keeps its geometry. The robot need not fit where it stands (it
+    /// may have stopped beside a new obstacle), but it must not stand inside one.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming the change that does not fit the scene (an unknown
+    /// object id, a box outside the bounds, a robot inside an obstacle).
+    pub fn with_changes(&self, changes: &SceneChanges) -> Result<Self> {
+        let mut spec = self.to_spec();
+        let mut errors = Vec::new();
+        let mut vacated = Vec::new();
+        let mut filled = Vec::new();
+        for (k, (id, center)) in changes.moved.iter().enumerate() {
+            match spec.objects.iter_mut().find(|o| &o.id == id) {
+                None => errors.push(FieldError::new(
+                    format!("moved[{k}]"),
+                    format!("the scene has no object \"{id}\""),
+                )),
+                Some(o) => {
+                    let object = self.objects.iter().find(|x| &x.id == id);
+                    if let Some(old) = object.filter(|x| x.obstacle).and_then(SceneObject::aabb) {
+                        vacated.push(old);
+                        filled.push(Aabb::from_center_size(*center, old.size()));
+                    }
+                    o.center = [center.x, center.y, center.z];
+                }
+            }
+        }
+        if !errors.is_empty() {
+            return Err(Error::invalid(errors));
+        }
+        let known = spec.obstacles.len();
+        spec.obstacles
+            .extend(changes.added.iter().enumerate().map(|(k, b)| ObstacleSpec {
+                id: Some(format!("observed_{}", known + k)),
+                label: Some("observed obstacle".to_string()),
+                min: [b.min.x, b.min.y, b.min.z],
+                max: [b.max.x, b.max.y, b.max.z],
+            }));
+        filled.extend(changes.added.iter().copied());
+        if let Some((x, y, yaw)) = changes.robot_at {
+            spec.robot.start[0] = x;
+            spec.robot.start[1] = y;
+            spec.robot.yaw = yaw;
+        }
+        // Boxes that stay: filled again, in case a vacated box's cells overlapped them.
+        let kept: Vec<Aabb> = spec
+            .obstacles
+            .iter()
+            .map(|o| Aabb {
+                min: Point3::from(o.min),
+                max: Point3::from(o.max),
+            })
+            .chain(
+                self.objects
+                    .iter()
+                    .filter(|o| o.obstacle && !changes.moved.iter().any(|(id, _)| *id == o.id))
+                    .filter_map(SceneObject::aabb),
+            )
+            .collect();
+        let half = self.resolution / 2.0;
+        // A cell overlaps a box (as `VoxelMap::fill_box` marks it) when its centre lies
+        // within half a cell of the box on every axis.
+        let overlaps = |b: &Aabb, c: &Point3<f64>| {
+            (0..3).all(|a| c[a] > b.min[a] - half && c[a] < b.max[a] + half)
+        };
+        let draft = draft_from_spec(&spec, self.robot.footprint);
+        let fill = |v: &mut VoxelMap| -> Result<()> {
+            for cell in self.voxels.occupied_cells() {
+                let c = self.voxels.cell_center(cell);
+                if !vacated.iter().any(|b| overlaps(b, &c))
+                    && let Some(cell) = v.cell_of(&c)
+                {
+                    v.set_occupied(cell, true);
+                }
+            }
+            for b in kept.iter().chain(&filled) {
+                v.fill_box(&b.min, &b.max);
+            }
+            Ok(())
+        };
+        Self::validate(
+            draft,
+            Geometry::Fill {
+                max_cells: usize::MAX,
+                fill: &fill,
+            },
+            false,
+        )
     }
 
     /// The scene as a spec (the inverse of [`Scene::from_spec`] for box-based scenes; the
