@@ -208,6 +208,21 @@ impl Tracker {
             }
         }
 
+        // Hazards straight ahead along the current velocity (the base may leave the
+        // path, cutting a corner): they only slow it down.
+        if speed > 1e-6 {
+            let dir = state.vel / speed;
+            let mut d = HAZARD_STEP;
+            while d <= horizon {
+                if hazard(state.pos + dir * d).is_some() {
+                    let room = (d - HAZARD_GAP).max(0.0);
+                    v_t = v_t.min((2.0 * a_brake * room).sqrt());
+                    break;
+                }
+                d += HAZARD_STEP;
+            }
+        }
+
         // Pure pursuit: head for the lookahead point.
         let target = self.point_at(s + cfg.lookahead);
         let aim = if (target - state.pos).norm() > 1e-9 {

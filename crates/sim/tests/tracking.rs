@@ -9,6 +9,15 @@ use limp_sim::{Events, Executor, Progress, Sim, SimConfig, Trace};
 use nalgebra::{Point2, Vector2};
 
 fn check_limits(trace: &Trace, cfg: &SimConfig) {
+    check_limits_until(trace, cfg, trace.poses.len());
+}
+
+/// The limits over the first `n` poses.
+fn check_limits_until(trace: &Trace, cfg: &SimConfig, n: usize) {
+    let trace = &Trace {
+        poses: trace.poses[..n].to_vec(),
+        ..trace.clone()
+    };
     let p: Vec<Vector2<f64>> = trace
         .poses
         .iter()
@@ -126,6 +135,39 @@ fn next_pose_predicts_the_tick() {
         assert_eq!(sim.pose(), predicted);
         if p != Progress::Moving {
             break;
+        }
+    }
+}
+
+mod property {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Any two-segment path from the start: limits hold, the base never enters an
+        /// obstacle, and it either arrives or reports Blocked.
+        #[test]
+        fn random_paths_respect_limits_and_obstacles(
+            a in (-3.0f64..3.0, -1.0f64..3.0),
+            b in (-3.0f64..3.0, -1.0f64..3.0),
+        ) {
+            let scene = common::scene("home");
+            let cfg = SimConfig::default();
+            let mut sim = Sim::new(&scene, cfg.clone(), Events::none()).unwrap();
+            let s = sim.pose().position();
+            let path = [s, Point2::new(s.x + a.0, s.y + a.1), Point2::new(s.x + a.0 + b.0, s.y + a.1 + b.1)];
+            let got = drive(&mut sim, &path, 120.0);
+            prop_assert!(matches!(got, Progress::Arrived | Progress::Blocked(_)), "{:?}", got);
+            // An emergency stop (the next pose itself would collide) is the one place
+            // where the acceleration limit may be exceeded: at the last tick.
+            let emergency = matches!(&got, Progress::Blocked(why) if why.contains("emergency"));
+            let n = sim.trace().poses.len();
+            check_limits_until(sim.trace(), &cfg, if emergency { n - 1 } else { n });
+            for t in &sim.trace().poses {
+                prop_assert!(sim.blocked_at(t.pose.position()).is_none());
+            }
         }
     }
 }
