@@ -34,6 +34,8 @@ enum Command {
     Automaton(commands::automaton::Args),
     /// Decide whether two formulas are language-equivalent (exit 0 equal, 1 different).
     Equiv(commands::equiv::Args),
+    /// Carry a plan out in the simulator under the runtime monitor, replanning as needed.
+    Execute(commands::execute::Args),
     /// Run FMT* on one benchmark problem (`fmt-bench-problem/1`).
     Fmt(commands::fmt::Args),
     /// Parse a CRD-LTL formula: canonical form, co-safety, atoms, referents, English.
@@ -55,6 +57,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Automaton(args) => commands::automaton::run(args),
         Command::Equiv(args) => commands::equiv::run(args),
+        Command::Execute(args) => commands::execute::run(args),
         Command::Fmt(args) => commands::fmt::run(args),
         Command::Formula(args) => commands::formula::run(args),
         Command::Ground(args) => commands::ground::run(args),

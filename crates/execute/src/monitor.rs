@@ -15,7 +15,11 @@
 //! infeasible remainder ends the run with the planner's reason.
 //!
 //! The executed trace (observed poses over time and the skill events) is then judged by
-//! the verifier against the plan's formula, in the scene as last observed.
+//! the verifier against the plan's formula, in the scene as last observed, with the
+//! robot's disc shrunk by the tracking tolerance ([`ExecuteOptions::tracking_tolerance`]:
+//! an executor follows a path within a few centimetres, while the navigation grid's free
+//! space is exact to the cell). Replans keep a margin from obstacles
+//! ([`ExecuteOptions::tracking_margin`]) so that tracking error stays inside it.
 
 use limp_automaton::{StateId, TaskAutomaton};
 use limp_crd::{ComparatorConfig, Frame, Grounder, SemanticMap};
@@ -49,6 +53,14 @@ pub struct ExecuteOptions {
     pub moved_tolerance: f64,
     /// Control ticks allowed over the whole run (100 000).
     pub max_ticks: usize,
+    /// Extra clearance replans keep from obstacles, metres, so that the executor's
+    /// tracking error stays in the footprint's free space (0.1; a replan that finds no
+    /// way with it tries without).
+    pub tracking_margin: f64,
+    /// How far the executor may track inside the footprint's free space, metres (0.05,
+    /// one cell of the fixture scenes): a tick is refused, and the executed trace
+    /// rejected, where the robot's disc shrunk by this much is not free.
+    pub tracking_tolerance: f64,
 }
 
 impl ExecuteOptions {
@@ -63,6 +75,8 @@ impl ExecuteOptions {
             skill_attempts: 3,
             moved_tolerance: 0.25,
             max_ticks: 100_000,
+            tracking_margin: 0.1,
+            tracking_tolerance: 0.05,
         }
     }
 }
@@ -517,14 +531,15 @@ impl Monitor<'_> {
     /// rejecting sink or leave the footprint's free space (read every trace step).
     fn refuse(&self, world: &World<'_>, next: Pose2) -> Option<String> {
         let grid = self.scene.nav_grid();
-        let radius = self.scene.robot_radius();
+        let radius = self.tracked_radius();
         let mut run = self.run.clone();
         let step = self.planner.trace_step.max(1e-3);
-        for p in samples(self.pose().position(), next.position(), step) {
+        let here = self.pose().position();
+        for p in samples(here, next.position(), step) {
             if !grid.is_free(p, radius) {
                 return Some(format!(
-                    "the next tick would take the robot out of free space at ({:.2}, {:.2})",
-                    p.x, p.y
+                    "the next tick from ({:.2}, {:.2}) would take the robot out of free space at ({:.2}, {:.2})",
+                    here.x, here.y, p.x, p.y
                 ));
             }
             run.at(self.task, world, p);
@@ -618,6 +633,7 @@ impl Monitor<'_> {
             },
         };
         let mut last_failure = String::new();
+        let mut last_seen = Vec::new();
         for _ in 0..self.options.skill_attempts.max(1) {
             let result = match step.skill {
                 StepSkill::Pick => executor.pick(&object),
@@ -662,6 +678,7 @@ impl Monitor<'_> {
                 }
                 SkillResult::Failed(why) => {
                     last_failure = why;
+                    last_seen.clone_from(&observation.objects);
                     if let Some(changes) = self.changes(world, &observation) {
                         let what = describe_changes(&changes);
                         self.events.push(Event::Observed {
@@ -673,8 +690,25 @@ impl Monitor<'_> {
                 }
             }
         }
+        // The replan uses where the object and the place really are, however little they
+        // are off (a small offset can put a target just out of reach).
+        let moved = last_seen
+            .into_iter()
+            .filter(|s| s.id == object || s.id == target)
+            .filter(|s| {
+                self.scene
+                    .objects()
+                    .iter()
+                    .find(|o| o.id == s.id)
+                    .is_some_and(|o| (o.center - s.center).norm() > 1e-3)
+            })
+            .map(|s| (s.id, s.center))
+            .collect();
         Some(Interrupt::Replan(
-            SceneChanges::default(),
+            SceneChanges {
+                moved,
+                ..SceneChanges::default()
+            },
             format!(
                 "{skill_name} of `{object}` failed {} times: {last_failure}",
                 self.options.skill_attempts.max(1)
@@ -724,26 +758,39 @@ impl Monitor<'_> {
         self.run.carry.moved.clear();
         let map = self.scene.semantic_map();
         let grounder = self.grounder(&map);
-        let env = Environment::new(
-            self.scene.nav_grid(),
-            self.scene.robot().start,
-            self.scene.robot_radius(),
-        );
         let resume = Resume {
             state: self.run.state,
             last: self.run.last.clone(),
             held,
         };
-        // Held indices stay valid: the scene keeps its objects in order.
-        let planned = limp_planner::plan_from(
-            self.formula,
-            None,
-            self.scene.name(),
-            &env,
-            &grounder,
-            &self.planner,
-            &resume,
-        );
+        let radius = self.scene.robot_radius();
+        let margin = self.options.tracking_margin.max(0.0);
+        let mut planned = None;
+        for r in [radius + margin, radius] {
+            let env = Environment::new(self.scene.nav_grid(), self.scene.robot().start, r);
+            let attempt = limp_planner::plan_from(
+                self.formula,
+                None,
+                self.scene.name(),
+                &env,
+                &grounder,
+                &self.planner,
+                &resume,
+            );
+            // The remainder is checked as the executed trace will be: from the run so far,
+            // with the tracked disc.
+            let done = match &attempt {
+                Ok((PlanOutcome::Planned(p), _)) => self.remainder_holds(p, &grounder),
+                _ => false,
+            };
+            planned = Some(attempt);
+            if done || margin == 0.0 {
+                break;
+            }
+        }
+        let Some(planned) = planned else {
+            return Err(Outcome::GaveUp(format!("{reason}; cannot replan")));
+        };
         match planned {
             Err(e) => Err(Outcome::GaveUp(format!("{reason}; cannot replan: {e}"))),
             Ok((PlanOutcome::Infeasible(why), _)) => Err(Outcome::Infeasible(why)),
@@ -758,6 +805,34 @@ impl Monitor<'_> {
                 Ok(next)
             }
         }
+    }
+
+    /// Whether the remainder `plan` passes the verifier from the run so far, with the
+    /// tracked disc.
+    fn remainder_holds(&self, plan: &Plan, grounder: &Grounder<'_>) -> bool {
+        let Ok(world) = World::new(grounder, self.task.atoms(), self.planner.near_threshold) else {
+            return false;
+        };
+        let env = Environment::new(
+            self.scene.nav_grid(),
+            self.scene.robot().start,
+            self.tracked_radius(),
+        );
+        limp_planner::verify_from(
+            plan,
+            self.task,
+            &world,
+            &env,
+            self.planner.trace_step,
+            self.run.clone(),
+        )
+        .is_ok()
+    }
+
+    /// The disc an executed trace must keep free: the robot's, shrunk by the tracking
+    /// tolerance.
+    fn tracked_radius(&self) -> f64 {
+        (self.scene.robot_radius() - self.options.tracking_tolerance.max(0.0)).max(0.0)
     }
 
     fn pose(&self) -> Pose2 {
@@ -786,7 +861,7 @@ impl Monitor<'_> {
             });
         let map = self.scene.semantic_map();
         let grounder = self.grounder(&map);
-        let env = Environment::new(self.scene.nav_grid(), start, self.scene.robot_radius());
+        let env = Environment::new(self.scene.nav_grid(), start, self.tracked_radius());
         match limp_planner::verify_plan(&executed, &env, &grounder, self.planner.trace_step) {
             Ok(verdict) => verdict,
             Err(e) => Err(Violation::Malformed {

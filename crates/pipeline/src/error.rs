@@ -63,6 +63,9 @@ pub enum Error {
     /// The planner refused its input (not a task, nothing grounds, a bad setting).
     #[error("cannot plan")]
     Plan(#[source] limp_planner::Error),
+    /// A plan could not be carried out at all.
+    #[error("cannot execute the plan")]
+    Execute(#[source] limp_execute::Error),
     /// The verifier refused its input (the plan's formula does not parse or is not a
     /// task, a referent grounds to nothing).
     #[error(transparent)]

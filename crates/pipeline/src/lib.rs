@@ -10,8 +10,12 @@
 //! load_scene(path) ──▶ Scene ─────────────────────────┐
 //! translate(instruction, Translator, Dialog) ──▶ formula ─┼─▶ plan ──▶ PlanRun (plan + TPSMs)
 //!                                 Options (θ, samples, frame, thresholds) ─┘        │
-//!                               verify(plan, scene, Options) ◀──────────────────────┘
+//!                               verify(plan, scene, Options) ◀──────────────────────┤
+//!                    execute(plan, scene, Executor, Options) ◀───────────────────────┘
 //! ```
+//!
+//! `execute` carries a plan out on any [`Executor`] (the simulator, a Python executor,
+//! the Spot driver) under the runtime monitor, which replans with the same options.
 //!
 //! [`Options`] carries every setting a shell can change; its defaults are the CLI's
 //! defaults. Equal inputs give equal plans, whichever shell asked.
@@ -38,6 +42,7 @@
 
 mod error;
 pub mod eval;
+mod execute;
 mod ground;
 mod layers;
 mod options;
@@ -46,8 +51,10 @@ mod scene;
 mod translate;
 
 pub use error::{Error, Result};
+pub use execute::{execute, execute_options};
 pub use ground::{Grounding, ground};
 pub use layers::{plan_layers, step_label};
+pub use limp_execute::{Execution, Executor, Outcome};
 pub use limp_planner::{Infeasibility, Plan, PlanOutcome, StepMap, Violation};
 pub use limp_translate::llm::baselines::Baseline;
 pub use options::{FrameChoice, Options, SAMPLE_GROWTH};

@@ -264,7 +264,17 @@ fn plan_resumed(
         maps: Vec::new(),
     };
     let mut run = initial.clone();
-    if !env.grid.is_free(env.start, env.radius) {
+    // A resumed run starts where the robot stands: it need not have the full clearance
+    // (it may have stopped beside an obstacle that just appeared), but it must not stand
+    // in one.
+    let start_ok = match resume {
+        None => env.grid.is_free(env.start, env.radius),
+        Some(_) => env
+            .grid
+            .cell_of(env.start)
+            .is_some_and(|c| !env.grid.is_occupied(c)),
+    };
+    if !start_ok {
         let why = Infeasibility {
             subgoal: "start".to_string(),
             reason: format!(

@@ -9,7 +9,9 @@
 //!    written atomically and read defensively.
 //! 5. [`plan_mcap`]: the plan MCAP (`limp plan --mcap-out`): the scene plus each
 //!    navigation step's TPSM and path, for Foxglove.
-//! 6. [`atomic`]: [`write_atomic`], how every file limp writes replaces the old one.
+//! 6. [`run_mcap`]: the run MCAP (`limp execute --mcap-out`): the scene plus the robot's
+//!    poses over time, the objects as they move and the run's events, for Foxglove.
+//! 7. [`atomic`]: [`write_atomic`], how every file limp writes replaces the old one.
 //!
 //! ```
 //! use limp_scene_io::{Scene, SceneSpec};
@@ -25,6 +27,7 @@
 pub mod atomic;
 pub mod error;
 pub mod plan_mcap;
+pub mod run_mcap;
 pub mod scene;
 pub mod scene_mcap;
 pub mod spec;
@@ -33,6 +36,7 @@ pub mod urdf;
 pub use atomic::write_atomic;
 pub use error::{Error, FieldError, FieldErrors, Result};
 pub use plan_mcap::{PathLayer, PlanLayers, TpsmLayer, write_plan_mcap};
+pub use run_mcap::{ObjectSnapshot, RunLayers, RunPose, write_run_mcap};
 pub use scene::{Aabb, Obstacle, Robot, Scene, SceneChanges, SceneObject};
 pub use scene_mcap::{
     read_scene_mcap, scene_from_mcap_bytes, scene_to_mcap_bytes, write_scene_mcap,

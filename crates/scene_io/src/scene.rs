@@ -519,6 +519,21 @@ impl Scene {
                 )),
                 Some(o) => {
                     let object = self.objects.iter().find(|x| &x.id == id);
+                    // The box keeps its size (an object lying on its side still has the
+                    // box the scene knows), so it is kept inside the bounds.
+                    let mut center = *center;
+                    if let Some(size) = object.and_then(|x| x.size) {
+                        for a in 0..3 {
+                            let (lo, hi) = (
+                                self.bounds.min[a] + size[a] / 2.0,
+                                self.bounds.max[a] - size[a] / 2.0,
+                            );
+                            if lo <= hi {
+                                center[a] = center[a].clamp(lo, hi);
+                            }
+                        }
+                    }
+                    let center = &center;
                     if let Some(old) = object.filter(|x| x.obstacle).and_then(SceneObject::aabb) {
                         vacated.push(old);
                         filled.push(Aabb::from_center_size(*center, old.size()));

@@ -2,6 +2,7 @@
 
 pub mod automaton;
 pub mod equiv;
+pub mod execute;
 pub mod fmt;
 pub mod formula;
 pub mod ground;

@@ -31,7 +31,7 @@ mod records;
 mod write;
 
 pub use read::{read_scene_mcap, scene_from_mcap_bytes};
-pub(crate) use write::{SceneWriter, color, kv, pose};
+pub(crate) use write::{SceneWriter, color, kv, objects_update_at, pose, quat};
 pub use write::{scene_to_mcap_bytes, write_scene_mcap};
 
 /// Topic of the voxel point cloud.

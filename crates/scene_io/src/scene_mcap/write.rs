@@ -33,6 +33,8 @@ pub fn scene_to_mcap_bytes(scene: &Scene) -> Result<Vec<u8>> {
 pub(crate) struct SceneWriter<'s> {
     w: mcap::Writer<Cursor<Vec<u8>>>,
     scene: &'s Scene,
+    /// The `/tf` channel, on which a run MCAP animates the robot.
+    pub(crate) tf: u16,
 }
 
 fn mcap_err(e: mcap::McapError) -> Error {
@@ -49,7 +51,7 @@ impl<'s> SceneWriter<'s> {
             .profile("")
             .library(concat!("limp-scene-io ", env!("CARGO_PKG_VERSION")));
         let w = options.create(Cursor::new(Vec::new())).map_err(mcap_err)?;
-        let mut out = Self { w, scene };
+        let mut out = Self { w, scene, tf: 0 };
         let frame = scene.frame();
         let ch = out.channel::<PointCloud>(TOPIC_POINTS)?;
         out.log(ch, 0, &point_cloud(scene))?;
@@ -71,6 +73,7 @@ impl<'s> SceneWriter<'s> {
             },
         )?;
         let ch = out.channel::<FrameTransform>(TOPIC_TF)?;
+        out.tf = ch;
         out.log(
             ch,
             0,
@@ -222,25 +225,43 @@ pub(crate) fn color(r: f64, g: f64, b: f64, a: f64) -> Option<fx::Color> {
 }
 
 fn objects_update(scene: &Scene) -> SceneUpdate {
+    objects_update_at(scene, 0, |o| o.center)
+}
+
+/// The objects of `scene` as a scene update at log time `nanos`, each at `center(o)`.
+pub(crate) fn objects_update_at(
+    scene: &Scene,
+    nanos: u64,
+    center: impl Fn(&crate::SceneObject) -> Point3<f64>,
+) -> SceneUpdate {
     let frame = scene.frame();
+    #[allow(
+        clippy::cast_possible_truncation,
+        reason = "run times are far below 2^32 s"
+    )]
+    let stamp = fx::Timestamp::new(
+        (nanos / 1_000_000_000) as u32,
+        (nanos % 1_000_000_000) as u32,
+    );
     let entities = scene
         .objects()
         .iter()
         .map(|o| {
+            let c = center(o);
             let size = o.size.unwrap_or_else(Vector3::zeros);
             let mut metadata = vec![kv("kind", "object"), kv("label", o.label.clone())];
             if let Some(s) = o.score {
                 metadata.push(kv("score", s.to_string()));
             }
             metadata.push(kv("obstacle", o.obstacle.to_string()));
-            let above = o.center + Vector3::new(0.0, 0.0, size.z / 2.0 + 0.1);
+            let above = c + Vector3::new(0.0, 0.0, size.z / 2.0 + 0.1);
             SceneEntity {
-                timestamp: Some(fx::Timestamp::new(0, 0)),
+                timestamp: Some(stamp),
                 frame_id: frame.to_owned(),
                 id: o.id.clone(),
                 metadata,
                 cubes: vec![CubePrimitive {
-                    pose: Some(pose(&o.center, &UnitQuaternion::identity())),
+                    pose: Some(pose(&c, &UnitQuaternion::identity())),
                     size: Some(vec3(&size)),
                     color: if o.obstacle {
                         color(0.2, 0.5, 0.9, 0.5)
