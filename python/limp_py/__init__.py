@@ -14,8 +14,9 @@ True
 Every error is a subclass of :class:`LimpError`; syntax errors carry ``.span`` (a
 ``(start, end)`` byte range) and ``.source``.
 
-Robot execution: :class:`Executor` is the protocol the runtime monitor drives (see
-:mod:`limp_py.execute`); :mod:`limp_py.spot` (``pip install 'limp-py[spot]'``) drives a
+Robot execution: :func:`execute` carries a plan out under the runtime monitor on a
+:class:`SimExecutor` (the physics simulator) or any :class:`Executor`, the protocol the
+monitor drives (see :mod:`limp_py.executor`); :mod:`limp_py.spot` (``pip install 'limp-py[spot]'``) drives a
 Boston Dynamics Spot. Faults raise :class:`ExecutionFault`.
 """
 
@@ -43,7 +44,10 @@ from limp_py._native import (
     UnknownLabelError,
     UrdfError,
     __version__,
+    Execution,
+    SimExecutor,
     equivalent,
+    execute,
     ground,
     parse_formula,
     plan,
@@ -51,7 +55,7 @@ from limp_py._native import (
     verify,
     verify_reason,
 )
-from limp_py.execute import (
+from limp_py.executor import (
     ARRIVED,
     DONE,
     MOVING,
@@ -96,7 +100,10 @@ __all__ = [
     "UnknownLabelError",
     "UrdfError",
     "__version__",
+    "Execution",
+    "SimExecutor",
     "equivalent",
+    "execute",
     "ground",
     "parse_formula",
     "plan",

@@ -238,3 +238,42 @@ def verify_reason(
     thresholds: dict[str, float] | None = None,
     trace_step: float = 0.025,
 ) -> str | None: ...
+
+@final
+class SimExecutor:
+    """The physics simulator as an executor; ``events`` is an events JSON text."""
+
+    def __new__(cls, scene: Scene, events: str | None = None, *, seed: int = 0) -> SimExecutor: ...
+    def trace(self) -> dict[str, Any]: ...
+    def object_position(self, id: str) -> tuple[float, float, float] | None: ...
+
+@final
+class Execution:
+    """How carrying a plan out went."""
+
+    @property
+    def outcome(self) -> Literal["completed", "infeasible", "gave_up", "fault"]: ...
+    @property
+    def reason(self) -> str | None: ...
+    @property
+    def verified(self) -> bool: ...
+    @property
+    def violation(self) -> str | None: ...
+    @property
+    def replans(self) -> int: ...
+    @property
+    def events(self) -> list[dict[str, Any]]: ...
+    @property
+    def poses(self) -> list[tuple[float, float, float, float]]: ...
+
+def execute(
+    plan: Plan,
+    scene: Scene,
+    executor: object,
+    *,
+    monitor: bool = True,
+    seed: int = 0,
+    fmt_samples: int = 2000,
+    frame: Literal["viewer", "map"] = "viewer",
+    thresholds: dict[str, float] | None = None,
+) -> Execution: ...

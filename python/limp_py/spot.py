@@ -1,4 +1,4 @@
-"""A Boston Dynamics Spot as a limp :class:`~limp_py.execute.Executor`.
+"""A Boston Dynamics Spot as a limp :class:`~limp_py.executor.Executor`.
 
 Needs the optional extra ``pip install 'limp-py[spot]'`` (``bosdyn-client`` 5.x).
 
@@ -25,7 +25,7 @@ reports goes through it.
 
 Faults (an asserted e-stop, a lost lease, motors off, a behaviour fault such as a fall, a
 refused command, a lost connection) raise :class:`SpotFault`, an
-:class:`~limp_py.execute.ExecutionFault`; the robot is sent a stop command first where
+:class:`~limp_py.executor.ExecutionFault`; the robot is sent a stop command first where
 the connection still allows.
 """
 
@@ -91,7 +91,7 @@ except ImportError as exc:  # pragma: no cover - exercised only without the extr
         f"(bosdyn-client>=5,<6) ({exc})"
     ) from exc
 
-from limp_py.execute import (
+from limp_py.executor import (
     ARRIVED,
     DONE,
     MOVING,
@@ -335,7 +335,7 @@ class SpotExecutor:
     Motion: ``max_speed`` (m/s) and ``max_yaw_rate`` (rad/s) time the trajectory and cap
     Spot's velocity; ``tick_period`` (s) is one :meth:`tick`; the path's end is reached
     within ``goal_tolerance`` (m); a goal Spot reports blocked for ``blocked_patience`` (s)
-    gives :class:`~limp_py.execute.Blocked`; each trajectory may run ``command_slack`` (s)
+    gives :class:`~limp_py.executor.Blocked`; each trajectory may run ``command_slack`` (s)
     longer than planned before the robot and the executor give up.
 
     Skills: the grasp may take ``pick_timeout`` (s) and each arm or gripper motion

@@ -1,4 +1,4 @@
-"""The Executor protocol and its value types (limp_py/execute.py), with a tiny pure-Python
+"""The Executor protocol and its value types (limp_py/executor.py), with a tiny pure-Python
 executor: a point robot stepping along the path at a fixed speed."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy.typing as npt
 import pytest
 
 import limp_py
-from limp_py.execute import (
+from limp_py.executor import (
     ARRIVED,
     DONE,
     MOVING,

@@ -68,7 +68,7 @@ from bosdyn.client.robot_state import RobotStateClient  # noqa: E402
 from bosdyn.client.time_sync import TimeSyncClient  # noqa: E402
 from bosdyn.util import duration_to_seconds, timestamp_to_sec  # noqa: E402
 
-from limp_py.execute import ARRIVED, DONE, MOVING, Blocked, Executor, Failed  # noqa: E402
+from limp_py.executor import ARRIVED, DONE, MOVING, Blocked, Executor, Failed  # noqa: E402
 from limp_py.spot import SpotExecutor, SpotFault, plan_trajectory  # noqa: E402
 
 _FB = basic_command_pb2.RobotCommandFeedbackStatus

@@ -61,6 +61,9 @@ pub struct ExecuteOptions {
     /// one cell of the fixture scenes): a tick is refused, and the executed trace
     /// rejected, where the robot's disc shrunk by this much is not free.
     pub tracking_tolerance: f64,
+    /// Monitor the run (true): check each tick before it happens and replan. Off, the
+    /// plan runs open loop and the first failure ends it; the trace is judged either way.
+    pub monitor: bool,
 }
 
 impl ExecuteOptions {
@@ -77,6 +80,7 @@ impl ExecuteOptions {
             max_ticks: 100_000,
             tracking_margin: 0.1,
             tracking_tolerance: 0.05,
+            monitor: true,
         }
     }
 }
@@ -395,6 +399,9 @@ impl Monitor<'_> {
             if let Err(Fault(why)) = executor.stop() {
                 return Outcome::Fault(why);
             }
+            if !self.options.monitor {
+                return Outcome::GaveUp(format!("{reason} (not monitored: no replanning)"));
+            }
             if self.replans >= self.options.max_replans {
                 return Outcome::GaveUp(format!(
                     "{reason}; the bound of {} replans is reached",
@@ -530,6 +537,9 @@ impl Monitor<'_> {
     /// Why the tick to `next` must not happen, if it must not: it would enter the
     /// rejecting sink or leave the footprint's free space (read every trace step).
     fn refuse(&self, world: &World<'_>, next: Pose2) -> Option<String> {
+        if !self.options.monitor {
+            return None;
+        }
         let grid = self.scene.nav_grid();
         let radius = self.tracked_radius();
         let mut run = self.run.clone();
@@ -570,6 +580,9 @@ impl Monitor<'_> {
     /// The scene changes an observation shows, if any matter: an object seen away from
     /// where the scene (and what the robot carried) has it, an obstacle the scene lacks.
     fn changes(&self, world: &World<'_>, observation: &Observation) -> Option<SceneChanges> {
+        if !self.options.monitor {
+            return None;
+        }
         let mut changes = SceneChanges::default();
         for seen in &observation.objects {
             if observation.held.as_deref() == Some(seen.id.as_str()) {

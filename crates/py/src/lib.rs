@@ -9,9 +9,11 @@
 //! 3. [`automaton`], `Automaton`.
 //! 4. [`scene`], `Scene`, `ground`.
 //! 5. [`plan`], `translate`, `plan`, `verify`, `Plan`.
+//! 6. [`execute`], `execute`, `SimExecutor`, `Execution`.
 
 pub mod automaton;
 pub mod errors;
+pub mod execute;
 pub mod formula;
 pub mod plan;
 pub mod scene;
@@ -34,5 +36,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::verify, m)?)?;
     m.add_function(wrap_pyfunction!(plan::verify_reason, m)?)?;
+    m.add_class::<execute::PySimExecutor>()?;
+    m.add_class::<execute::PyExecution>()?;
+    m.add_function(wrap_pyfunction!(execute::execute, m)?)?;
     Ok(())
 }

@@ -45,7 +45,7 @@ pub fn translate(py: Python<'_>, instruction: &str, translator: &str) -> PyResul
 #[pyclass(module = "limp_py._native", name = "Plan", frozen)]
 #[derive(Debug)]
 pub struct PyPlan {
-    inner: Plan,
+    pub(crate) inner: Plan,
 }
 
 #[pymethods]

@@ -20,7 +20,7 @@ dropped connection) is raised as :class:`ExecutionFault` (the Spot driver raises
 subclass :class:`limp_py.spot.SpotFault`); ``Blocked`` and ``Failed`` are outcomes the
 monitor recovers from (replan, try again).
 
->>> from limp_py.execute import ARRIVED, Blocked, is_blocked
+>>> from limp_py.executor import ARRIVED, Blocked, is_blocked
 >>> Blocked("a box in the corridor").reason
 'a box in the corridor'
 >>> is_blocked(Blocked("door closed")), is_blocked(ARRIVED)
