@@ -22,6 +22,20 @@ use crate::world::World;
 const DROP_HEIGHT: f64 = 0.01;
 
 /// A simulated robot in a scene. See the crate docs for an example.
+///
+/// How the [`Executor`] calls behave here:
+/// - `start_path` replaces the path; the base keeps its current velocity (no jump).
+/// - `next_pose` is exactly the pose the next `tick` moves to unless an event fires in
+///   between (events fire at the end of a tick); at the end of a path, or blocked, it is
+///   the current pose.
+/// - `tick` advances time and physics by `dt`. It reports `Arrived` once within
+///   `arrive_tolerance` of the path's end at a speed the next tick can stop from (the
+///   path is then dropped; later ticks without a path also report `Arrived`, time still
+///   advancing), and `Blocked` once the base has braked to a stop before geometry on
+///   the path (or, when the next pose itself would collide, after an emergency stop).
+/// - `stop` zeroes the velocity at once and drops the path.
+/// - `pick` and `release` take no simulated time, except the settling steps of a
+///   release (`settle_steps · dt`).
 pub struct Sim {
     config: SimConfig,
     world: World,
