@@ -34,6 +34,10 @@ use nalgebra::{Point2, Point3};
 
 use crate::executor::{Executor, Fault, Observation, Pose2, Progress, SkillResult};
 
+/// Navigation calls a replan with the tracking margin may make before the monitor tries
+/// without the margin.
+const MARGIN_SEARCH_CALLS: usize = 24;
+
 /// How the monitor runs a plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExecuteOptions {
@@ -779,7 +783,13 @@ impl Monitor<'_> {
         let radius = self.scene.robot_radius();
         let margin = self.options.tracking_margin.max(0.0);
         let mut planned = None;
-        for r in [radius + margin, radius] {
+        // With the margin the search gets a small budget: where it finds a way it finds it
+        // quickly, and where it does not, the plain search should not wait for it.
+        let with_margin = PlannerConfig {
+            max_navigation_calls: self.planner.max_navigation_calls.min(MARGIN_SEARCH_CALLS),
+            ..self.planner.clone()
+        };
+        for (r, config) in [(radius + margin, &with_margin), (radius, &self.planner)] {
             let env = Environment::new(self.scene.nav_grid(), self.scene.robot().start, r);
             let attempt = limp_planner::plan_from(
                 self.formula,
@@ -787,7 +797,7 @@ impl Monitor<'_> {
                 self.scene.name(),
                 &env,
                 &grounder,
-                &self.planner,
+                config,
                 &resume,
             );
             // The remainder is checked as the executed trace will be: from the run so far,

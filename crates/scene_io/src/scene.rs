@@ -191,6 +191,12 @@ pub(crate) enum Geometry<'a> {
         max_cells: usize,
         fill: &'a dyn Fn(&mut VoxelMap) -> Result<()>,
     },
+    /// The voxels and navigation grid of a scene whose geometry is unchanged (objects that
+    /// are not obstacles moved, the robot elsewhere at the same floor and height).
+    Reuse {
+        voxels: &'a VoxelMap,
+        nav: &'a NavGrid,
+    },
 }
 
 /// Field paths of a draft's parts.
@@ -354,7 +360,12 @@ impl Scene {
             return Err(Error::invalid(errors));
         }
 
+        let mut reused_nav = None;
         let voxels = match geometry {
+            Geometry::Reuse { voxels, nav } => {
+                reused_nav = Some(nav.clone());
+                voxels.clone()
+            }
             Geometry::Fill { max_cells, fill } => {
                 let cells = (0..3)
                     .map(|a| ((b.max[a] - b.min[a]) / r).ceil())
@@ -385,9 +396,12 @@ impl Scene {
             }
         };
         let robot = &draft.robot;
-        let nav = voxels
-            .nav_grid(robot.start.z, robot.height)
-            .map_err(|e| map_error(&f.robot, e))?;
+        let nav = match reused_nav {
+            Some(nav) => nav,
+            None => voxels
+                .nav_grid(robot.start.z, robot.height)
+                .map_err(|e| map_error(&f.robot, e))?,
+        };
         let start2 = nalgebra::Point2::new(robot.start.x, robot.start.y);
         match nav.cell_of(start2) {
             Some(cell) if nav.is_occupied(cell) => {
@@ -595,14 +609,20 @@ impl Scene {
             }
             Ok(())
         };
-        Self::validate(
-            draft,
+        // Moving objects that are not obstacles changes no geometry.
+        let same_floor = (spec.robot.start[2] - self.robot.start.z).abs() < 1e-12;
+        let geometry = if vacated.is_empty() && filled.is_empty() && same_floor {
+            Geometry::Reuse {
+                voxels: &self.voxels,
+                nav: &self.nav,
+            }
+        } else {
             Geometry::Fill {
                 max_cells: usize::MAX,
                 fill: &fill,
-            },
-            false,
-        )
+            }
+        };
+        Self::validate(draft, geometry, false)
     }
 
     /// The scene as a spec (the inverse of [`Scene::from_spec`] for box-based scenes; the
