@@ -511,13 +511,8 @@ impl Monitor<'_> {
                 Err(Fault(why)) => return Some(Interrupt::End(Outcome::Fault(why))),
             };
             self.record(world, &observation);
-            if let Some(changes) = self.changes(world, &observation) {
-                let what = describe_changes(&changes);
-                self.events.push(Event::Observed {
-                    time: self.time,
-                    what: what.clone(),
-                });
-                return Some(Interrupt::Replan(changes, what));
+            if let Some(replan) = self.replan_on_changes(world, &observation) {
+                return Some(replan);
             }
             match progress {
                 Progress::Moving => {}
@@ -611,6 +606,21 @@ impl Monitor<'_> {
         (!changes.moved.is_empty() || !changes.added.is_empty()).then_some(changes)
     }
 
+    /// A replan when `observation` shows scene changes that matter (logged as observed).
+    fn replan_on_changes(
+        &mut self,
+        world: &World<'_>,
+        observation: &Observation,
+    ) -> Option<Interrupt> {
+        let changes = self.changes(world, observation)?;
+        let what = describe_changes(&changes);
+        self.events.push(Event::Observed {
+            time: self.time,
+            what: what.clone(),
+        });
+        Some(Interrupt::Replan(changes, what))
+    }
+
     /// Whether the scene already has the obstacle `b` (an obstacle box equal to it).
     fn scene_has(&self, b: &Aabb) -> bool {
         self.scene
@@ -696,13 +706,8 @@ impl Monitor<'_> {
                 SkillResult::Failed(why) => {
                     last_failure = why;
                     last_seen.clone_from(&observation.objects);
-                    if let Some(changes) = self.changes(world, &observation) {
-                        let what = describe_changes(&changes);
-                        self.events.push(Event::Observed {
-                            time: self.time,
-                            what: what.clone(),
-                        });
-                        return Some(Interrupt::Replan(changes, what));
+                    if let Some(replan) = self.replan_on_changes(world, &observation) {
+                        return Some(replan);
                     }
                 }
             }
