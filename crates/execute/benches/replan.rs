@@ -41,6 +41,7 @@ fn replan(
     let plain = PlannerConfig::default();
     let with_margin = PlannerConfig {
         max_navigation_calls: 24,
+        max_samples: plain.samples,
         ..PlannerConfig::default()
     };
     for (radius, config) in [

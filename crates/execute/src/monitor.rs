@@ -788,10 +788,12 @@ impl Monitor<'_> {
         let radius = self.scene.robot_radius();
         let margin = self.options.tracking_margin.max(0.0);
         let mut planned = None;
-        // With the margin the search gets a small budget: where it finds a way it finds it
-        // quickly, and where it does not, the plain search should not wait for it.
+        // With the margin the search gets a small budget (few navigation calls, no growth
+        // of the sample count): where it finds a way it finds it quickly, and where it
+        // does not, the plain search should not wait for it.
         let with_margin = PlannerConfig {
             max_navigation_calls: self.planner.max_navigation_calls.min(MARGIN_SEARCH_CALLS),
+            max_samples: self.planner.samples,
             ..self.planner.clone()
         };
         for (r, config) in [(radius + margin, &with_margin), (radius, &self.planner)] {
