@@ -145,6 +145,20 @@ pub enum Event {
     },
 }
 
+impl Event {
+    /// When it happened, seconds since the start.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        match self {
+            Event::Step { time, .. }
+            | Event::Skill { time, .. }
+            | Event::Observed { time, .. }
+            | Event::Stopped { time, .. }
+            | Event::Replanned { time, .. } => *time,
+        }
+    }
+}
+
 /// One instant of the executed trace.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct TimedPose {

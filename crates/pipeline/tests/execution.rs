@@ -146,15 +146,18 @@ fn a_moved_object_is_found_and_delivered_and_a_grasp_failing_twice_is_retried() 
     }
 }
 
+/// A far destination on every fixture scene: (scene, referent).
+const DESTINATIONS: [(&str, &str); 5] = [
+    ("kitchen_lounge", "sink"),
+    ("home", "bed"),
+    ("lab_lounge", "whiteboard"),
+    ("office_floor", "staircase"),
+    ("apartment", "kettle"),
+];
+
 #[test]
 fn a_blocked_corridor_is_replanned_around_or_refused_with_the_reason() {
-    for (name, target) in [
-        ("kitchen_lounge", "sink"),
-        ("home", "bed"),
-        ("lab_lounge", "whiteboard"),
-        ("office_floor", "staircase"),
-        ("apartment", "kettle"),
-    ] {
+    for (name, target) in DESTINATIONS {
         let scene = scene(name);
         let Some(plan) = plan(&scene, &format!("F near[{target}]")) else {
             panic!("{name}: no plan to {target}")
@@ -252,13 +255,7 @@ fn a_wall_across_the_way_ends_the_run_with_the_reason() {
 #[test]
 fn tracking_error_beside_a_forbidden_region_never_violates_it() {
     let mut tested = 0;
-    for (name, goal) in [
-        ("kitchen_lounge", "sink"),
-        ("home", "bed"),
-        ("lab_lounge", "whiteboard"),
-        ("office_floor", "staircase"),
-        ("apartment", "kettle"),
-    ] {
+    for (name, goal) in DESTINATIONS {
         let scene = scene(name);
         let free = plan(&scene, &format!("F near[{goal}]")).unwrap();
         let path: Vec<Point2<f64>> = free.steps[0]

@@ -97,7 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             log: execution
                 .events
                 .iter()
-                .map(|e| (event_time(e), describe(e)))
+                .map(|e| (e.time(), describe(e)))
                 .collect(),
             trace_json: Some(trace.to_json()?),
         };
@@ -111,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
 fn report(execution: &Execution) -> anyhow::Result<Status> {
     let mut out = std::io::stdout().lock();
     for event in &execution.events {
-        writeln!(out, "[{:7.2} s] {}", event_time(event), describe(event))?;
+        writeln!(out, "[{:7.2} s] {}", event.time(), describe(event))?;
     }
     let verdict = match &execution.verdict {
         Ok(()) => "yes".to_string(),
@@ -132,16 +132,6 @@ fn report(execution: &Execution) -> anyhow::Result<Status> {
     };
     writeln!(std::io::stderr().lock(), "{why}")?;
     Ok(Status::NoAnswer)
-}
-
-fn event_time(event: &Event) -> f64 {
-    match event {
-        Event::Step { time, .. }
-        | Event::Skill { time, .. }
-        | Event::Observed { time, .. }
-        | Event::Stopped { time, .. }
-        | Event::Replanned { time, .. } => *time,
-    }
 }
 
 fn describe(event: &Event) -> String {
