@@ -302,6 +302,19 @@ impl PyScene {
                 d.set_item("size", o.size.map(|s| [s.x, s.y, s.z]))?;
                 d.set_item("score", o.score)?;
                 d.set_item("obstacle", o.obstacle)?;
+                let evidence = o
+                    .evidence
+                    .iter()
+                    .map(|e| {
+                        let item = PyDict::new(py);
+                        item.set_item("frame", &e.frame)?;
+                        item.set_item("label", &e.label)?;
+                        item.set_item("score", e.score)?;
+                        item.set_item("points", e.points)?;
+                        Ok(item)
+                    })
+                    .collect::<PyResult<Vec<_>>>()?;
+                d.set_item("evidence", evidence)?;
                 Ok(d)
             })
             .collect()

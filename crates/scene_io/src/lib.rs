@@ -41,5 +41,5 @@ pub use scene::{Aabb, Obstacle, Robot, Scene, SceneChanges, SceneObject};
 pub use scene_mcap::{
     read_scene_mcap, scene_from_mcap_bytes, scene_to_mcap_bytes, write_scene_mcap,
 };
-pub use spec::SceneSpec;
+pub use spec::{Evidence, SceneSpec};
 pub use urdf::Footprint;

@@ -8,7 +8,7 @@ use limp_tpsm::{NavGrid, VoxelMap};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, FieldError, Result};
-use crate::spec::{BoundsSpec, ObjectSpec, ObstacleSpec, RobotSpec, SceneSpec};
+use crate::spec::{BoundsSpec, Evidence, ObjectSpec, ObstacleSpec, RobotSpec, SceneSpec};
 use crate::urdf::{self, Footprint};
 
 /// Largest accepted scene extent per axis, metres.
@@ -128,6 +128,8 @@ pub struct SceneObject {
     pub score: Option<f64>,
     /// Whether the box is voxelised as an obstacle.
     pub obstacle: bool,
+    /// The detections perception fused into the object (empty for hand-written ones).
+    pub evidence: Vec<Evidence>,
 }
 
 impl SceneObject {
@@ -665,6 +667,7 @@ impl Scene {
                     size: o.size.map(|s| [s.x, s.y, s.z]),
                     score: o.score,
                     obstacle: o.obstacle,
+                    evidence: o.evidence.clone(),
                 })
                 .collect(),
         }
@@ -721,6 +724,7 @@ fn draft_from_spec(spec: &SceneSpec, footprint: Option<Footprint>) -> Draft {
                 size: o.size.map(Vector3::from),
                 score: o.score,
                 obstacle: o.obstacle,
+                evidence: o.evidence.clone(),
             })
             .collect(),
         fields: DraftFields {
@@ -899,6 +903,17 @@ fn check_object(errors: &mut Vec<FieldError>, field: &str, o: &SceneObject, boun
             )
             .with_id(id),
         );
+    }
+    for (k, e) in o.evidence.iter().enumerate() {
+        if !(0.0..=1.0).contains(&e.score) {
+            errors.push(
+                FieldError::new(
+                    format!("{field}.evidence[{k}].score"),
+                    format!("must be in [0, 1], got {}", e.score),
+                )
+                .with_id(id),
+            );
+        }
     }
     match o.size {
         None if o.obstacle => errors.push(

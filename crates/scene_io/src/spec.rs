@@ -24,8 +24,9 @@
 //!   are derived; a `radius` or `height` given beside it overrides the URDF's.
 //! - `obstacles`: boxes `{"min", "max"}` (walls, pillars) with optional `id` and `label`.
 //! - `objects`: labelled instances `{"id", "label", "center", "size"}`, full box extents,
-//!   with optional `score` in `[0, 1]` and `obstacle` (default `true`: the box is
-//!   voxelised). `size` may be omitted only for a non-obstacle (point-like) object.
+//!   with optional `score` in `[0, 1]`, `obstacle` (default `true`: the box is
+//!   voxelised) and `evidence` (the detections perception fused into the object:
+//!   `[{"frame", "label", "score", "points"}]`). `size` may be omitted only for a non-obstacle (point-like) object.
 //!
 //! Unknown fields are errors (a misspelt `"obstacel"` must not be silently ignored).
 
@@ -128,6 +129,24 @@ pub struct ObjectSpec {
     /// Whether the box is voxelised as an obstacle.
     #[serde(default = "default_true", skip_serializing_if = "is_true")]
     pub obstacle: bool,
+    /// The detections perception fused into this object, one per view.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub evidence: Vec<Evidence>,
+}
+
+/// One detection behind a perceived object: which frame saw it, under which query
+/// label, with which score, and how many of its 3-D points joined the object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evidence {
+    /// The frame id (`00003`, or a bag's stamp).
+    pub frame: String,
+    /// The detector's query the detection answered (`whiteboard`).
+    pub label: String,
+    /// The detection score in `[0, 1]`.
+    pub score: f64,
+    /// How many back-projected points it contributed.
+    pub points: usize,
 }
 
 fn default_frame() -> String {

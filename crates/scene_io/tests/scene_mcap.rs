@@ -706,3 +706,55 @@ fn fit_bounds_holds_points_objects_and_start_with_a_voxel_margin() {
         spec.bounds.max
     );
 }
+
+#[test]
+fn perception_evidence_round_trips_and_bad_evidence_is_named() {
+    let (mut spec, points) = room_cloud();
+    spec.objects[0].evidence = vec![
+        limp_scene_io::Evidence {
+            frame: "00001".into(),
+            label: "mug".into(),
+            score: 0.75,
+            points: 412,
+        },
+        limp_scene_io::Evidence {
+            frame: "00003".into(),
+            label: "cup".into(),
+            score: 0.5,
+            points: 97,
+        },
+    ];
+    let s = Scene::from_points(&spec, &points).unwrap();
+    let bytes = scene_to_mcap_bytes(&s).unwrap();
+    let back = scene_from_mcap_bytes(&bytes).unwrap();
+    assert_eq!(back.objects()[0].evidence, spec.objects[0].evidence);
+    assert_eq!(back, s);
+    // The spec form keeps it too.
+    let again = SceneSpec::from_json(&s.to_spec().to_json().unwrap()).unwrap();
+    assert_eq!(again.objects[0].evidence.len(), 2);
+
+    spec.objects[0].evidence[1].score = 1.5;
+    let err = Scene::from_points(&spec, &points).unwrap_err();
+    assert_eq!(
+        err.field_errors()[0].field,
+        "objects[0].evidence[1].score",
+        "{err}"
+    );
+
+    let msg = scene_from_mcap_bytes(&rebuild(
+        |topic: &str, data: &mut Vec<u8>| {
+            if topic == TOPIC_OBJECTS {
+                let mut u: fx::SceneUpdate = foxglove::Decode::decode(&data[..]).unwrap();
+                u.entities[0].metadata.push(fx::KeyValuePair {
+                    key: "evidence".into(),
+                    value: "[{\"frame\": 3}]".into(),
+                });
+                *data = enc(&u);
+            }
+        },
+        |_| {},
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(msg.contains("metadata `evidence` is not a list"), "{msg}");
+}

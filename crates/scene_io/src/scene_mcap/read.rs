@@ -318,6 +318,14 @@ fn decode_objects(messages: &[Vec<u8>]) -> Result<Vec<(String, SceneObject)>> {
                     )));
                 }
             };
+            let evidence = match m.get("evidence") {
+                None => Vec::new(),
+                Some(text) => serde_json::from_str(text).map_err(|err| {
+                    at(&format!(
+                        "metadata `evidence` is not a list of {{frame, label, score, points}}: {err}"
+                    ))
+                })?,
+            };
             let object = SceneObject {
                 id: e.id.clone(),
                 label,
@@ -326,6 +334,7 @@ fn decode_objects(messages: &[Vec<u8>]) -> Result<Vec<(String, SceneObject)>> {
                 size: (size != Vector3::zeros()).then_some(size),
                 score,
                 obstacle,
+                evidence,
             };
             match out.iter_mut().find(|(_, o)| o.id == e.id) {
                 Some(slot) => *slot = (field, object),

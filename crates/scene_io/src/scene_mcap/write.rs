@@ -254,6 +254,12 @@ pub(crate) fn objects_update_at(
                 metadata.push(kv("score", s.to_string()));
             }
             metadata.push(kv("obstacle", o.obstacle.to_string()));
+            if !o.evidence.is_empty() {
+                // Evidence is plain serde data; serialising it cannot fail.
+                if let Ok(json) = serde_json::to_string(&o.evidence) {
+                    metadata.push(kv("evidence", json));
+                }
+            }
             let above = c + Vector3::new(0.0, 0.0, size.z / 2.0 + 0.1);
             SceneEntity {
                 timestamp: Some(stamp),
