@@ -37,7 +37,10 @@ from limp_py.perception.models import (
 )
 from limp_py.perception.segment import BoxSegmenter, Segmenter
 
-NEEDS = "torch, torchvision and transformers are not installed; pip install 'limp-py[perception]' to test the perception models"
+NEEDS = (
+    "torch, torchvision and transformers are not installed; "
+    "pip install 'limp-py[perception]' to test the perception models"
+)
 QUERIES = ["a mug", "red sofa", "the whiteboard in front of the red sofa by the window of the lounge"]
 
 
@@ -268,7 +271,10 @@ def test_sam_gives_one_full_size_mask_per_detection(models: dict[str, Path], hf:
     import torch
 
     f = frame(48, 80)
-    dets = [Detection((10.0, 5.0, 40.0, 30.0), 0.9, "a mug"), Detection((0.0, 0.0, 80.0, 48.0), 0.4, "red sofa")]
+    dets = [
+        Detection((10.0, 5.0, 40.0, 30.0), 0.9, "a mug"),
+        Detection((0.0, 0.0, 80.0, 48.0), 0.4, "red sofa"),
+    ]
     segmenter = SamSegmenter(models["sam"])
     assert isinstance(segmenter, Segmenter)
     masks = segmenter.segment(f, dets)
@@ -285,7 +291,9 @@ def test_sam_gives_one_full_size_mask_per_detection(models: dict[str, Path], hf:
     inputs = processor(images=f.rgb, input_boxes=[[list(d.box_xyxy) for d in dets]], return_tensors="pt")
     with torch.inference_mode():
         out = model(pixel_values=inputs["pixel_values"], input_boxes=inputs["input_boxes"].float())
-    every = processor.post_process_masks(out.pred_masks, inputs["original_sizes"], inputs["reshaped_input_sizes"])[0]
+    every = processor.post_process_masks(
+        out.pred_masks, inputs["original_sizes"], inputs["reshaped_input_sizes"]
+    )[0]
     for i, m in enumerate(masks):
         assert np.array_equal(m.mask, every[i, int(out.iou_scores[0, i].argmax())].numpy())
 
@@ -318,10 +326,17 @@ def test_a_hub_id_not_in_the_cache_is_not_downloaded(hf: ModuleType, cls: Any, w
 
 @pytest.mark.parametrize(
     "files",
-    [{}, {"notes.txt": "hello"}, {"config.json": "{not json"}, {"config.json": json.dumps({"model_type": "owlvit"})}],
+    [
+        {},
+        {"notes.txt": "hello"},
+        {"config.json": "{not json"},
+        {"config.json": json.dumps({"model_type": "owlvit"})},
+    ],
     ids=["empty", "junk", "bad-json", "no-weights"],
 )
-def test_a_folder_that_is_not_a_model_is_refused(hf: ModuleType, tmp_path: Path, files: dict[str, str]) -> None:
+def test_a_folder_that_is_not_a_model_is_refused(
+    hf: ModuleType, tmp_path: Path, files: dict[str, str]
+) -> None:
     for name, text in files.items():
         (tmp_path / name).write_text(text)
     with pytest.raises(ModelError) as err:
@@ -375,7 +390,8 @@ def wall_and_box() -> np.ndarray:
 
 
 def one_mask(depth: np.ndarray, box: tuple[float, float, float, float], **kwargs: float) -> np.ndarray:
-    [m] = BoxSegmenter(**kwargs).segment(frame(depth.shape[0], depth.shape[1], depth=depth), [Detection(box, 0.9, "q")])
+    f = frame(depth.shape[0], depth.shape[1], depth=depth)
+    [m] = BoxSegmenter(**kwargs).segment(f, [Detection(box, 0.9, "q")])
     assert m.mask.shape == depth.shape and m.mask.dtype == np.bool_
     return m.mask
 
@@ -411,6 +427,16 @@ def test_box_segmenter_tolerance_grows_with_depth() -> None:
     assert one_mask(depth, (10.0, 10.0, 30.0, 30.0), relative_tolerance=0.0).sum() == 20 * 16
 
 
+def test_box_segmenter_reference_is_the_median() -> None:
+    # The object (columns 0-21 at 1.5 m) fills 12 of the centre region's 20 columns
+    # (10-29), the wall at 3 m the rest: the median is the object's depth (a mean, 2.1 m,
+    # would match neither).
+    depth = np.full((40, 40), 3.0, np.float32)
+    depth[:, :22] = 1.5
+    mask = one_mask(depth, (0.0, 0.0, 40.0, 40.0))
+    assert mask.sum() == 40 * 22 and mask[:, :22].all()
+
+
 def test_box_segmenter_edge_cases(wall_and_box: np.ndarray) -> None:
     depth = wall_and_box
     # A box that overhangs the image is clipped: columns 70-79, rows 0-59 -- all wall.
@@ -429,7 +455,10 @@ def test_box_segmenter_edge_cases(wall_and_box: np.ndarray) -> None:
 
 
 def test_box_segmenter_keeps_the_order_of_the_detections(wall_and_box: np.ndarray) -> None:
-    dets = [Detection((25.0, 15.0, 55.0, 45.0), 0.9, "object"), Detection((70.0, 0.0, 80.0, 60.0), 0.5, "wall")]
+    dets = [
+        Detection((25.0, 15.0, 55.0, 45.0), 0.9, "object"),
+        Detection((70.0, 0.0, 80.0, 60.0), 0.5, "wall"),
+    ]
     masks = BoxSegmenter().segment(frame(60, 80, depth=wall_and_box), dets)
     assert [m.detection for m in masks] == dets
     assert [int(m.mask.sum()) for m in masks] == [500, 600]
