@@ -14,6 +14,7 @@ the living room back-project onto the same surfaces.
 from __future__ import annotations
 
 import dataclasses
+import doctest
 import json
 import math
 from pathlib import Path
@@ -36,7 +37,6 @@ from limp_py.perception.sources import (
     read_frames,
     read_keyframes,
     read_redwood_trajectory,
-    read_rosbag,
     write_keyframes,
 )
 
@@ -119,6 +119,12 @@ def test_quaternions_and_interpolation() -> None:
         quaternion_to_matrix([0, 0, 0, 0])
 
 
+def test_geometry_doctest() -> None:
+    from limp_py.perception import geometry
+
+    assert doctest.testmod(geometry).failed == 0
+
+
 # ------------------------------------------------------------------ Redwood
 
 
@@ -139,6 +145,7 @@ def test_redwood_frames_match_the_files() -> None:
     sub = list(read_frames(root / "RGBD", intrinsics=root / "camera_primesense.json",
                            stride=2, max_frames=2))
     assert [f.frame_id for f in sub] == ["00000", "00002"]
+    assert list(read_frames(root, max_frames=0)) == []
 
 
 def _nearest(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -177,13 +184,14 @@ def _overlap_distance(a: Frame, b: Frame) -> tuple[float, float]:
 
 
 def test_redwood_conventions_frames_agree_in_the_map() -> None:
-    """Frames 0 and 4 (about 10 cm and 3 degrees apart), back-projected with the
-    trajectory's poses, lie on the same surfaces: of the points of frame 4 that frame 0
-    also sees (97 %), the median distance to frame 0's cloud (stride 2, 8 mm between
-    points at 2 m) is 5.4 mm (3.9 mm at full resolution; the data has simulated sensor
-    noise), asserted under 1 cm. Wrong conventions put them apart: the inverse pose
-    (world-to-camera read as camera-to-world) gives 48 mm and an OpenGL camera (y up,
-    z backward) 45 mm, asserted over 3 cm and five times the right one."""
+    """Frames 0 and 4 (10 cm and 3 degrees apart), back-projected with the trajectory's
+    poses, lie on the same surfaces: of 1,500 points of frame 4, the 97 % that frame 0
+    also sees (reprojection onto a pixel with depth) are a median 5.3 mm from frame 0's
+    cloud (stride 2: 8 mm between points at 2 m; 3.9 mm at full resolution, the data's
+    simulated sensor noise), asserted under 1 cm. Wrong conventions put them apart: the
+    inverse pose (world-to-camera read as camera-to-world) gives 48 mm and an OpenGL
+    camera (y up, z backward) 47 mm, asserted over 3 cm and five times the right one.
+    (Frames 0 and 1 are too close to tell: 5.1 mm right, 12-13 mm wrong.)"""
     root = need(REDWOOD)
     f0, _, _, _, f4 = read_frames(root)
     right, seen = _overlap_distance(f0, f4)
@@ -409,11 +417,13 @@ class BagWriter:
                           self.store.serialize_cdr(msg, typ))
 
     def image(self, topic: str, stamp: float, frame: str, encoding: str,
-              pixels: np.ndarray) -> None:
+              pixels: np.ndarray, big_endian: bool = False) -> None:
         h, w = pixels.shape[:2]
+        if big_endian:
+            pixels = pixels.astype(pixels.dtype.newbyteorder(">"))
         data = np.ascontiguousarray(pixels).view(np.uint8).reshape(-1)
         msg = self.t("sensor_msgs/msg/Image")(header=self.header(stamp, frame), height=h, width=w,
-                                             encoding=encoding, is_bigendian=0,
+                                             encoding=encoding, is_bigendian=int(big_endian),
                                              step=data.size // h, data=data)
         self.write(topic, msg, stamp)
 
@@ -537,12 +547,17 @@ def test_rosbag_compressed_colour_and_float_depth(tmp_path: Path) -> None:
     depth[1, 1], depth[2, 2], depth[3, 3] = np.nan, np.inf, -np.inf
     b.image("/cam/depth", 2.0, OPTICAL, "32FC1", depth)
     b.compressed("/cam/color", 2.01, OPTICAL, rgb_at(3))
-    (f,) = read_frames(b.close())
+    # A 16-bit infrared image (mono16, big-endian here) is not taken for depth unless named.
+    b.image("/cam/ir", 2.0, OPTICAL, "mono16", depth_mm_at(1), big_endian=True)
+    bag = b.close()
+    (f,) = read_frames(bag)
     np.testing.assert_array_equal(f.rgb, rgb_at(3))  # PNG is lossless
     expected = depth.copy()
     expected[2, 2] = expected[3, 3] = np.nan  # out of range (REP 118): no reading
     np.testing.assert_array_equal(f.depth, expected)
     np.testing.assert_array_equal(f.T_map_camera, rigid(np.eye(3), [1, 2, 3]))
+    (ir,) = read_frames(bag, depth_topic="/cam/ir")
+    np.testing.assert_array_equal(ir.depth, depth_mm_at(1).astype(np.float32) / 1000)
 
 
 def test_rosbag_topic_selection(tmp_path: Path) -> None:
@@ -619,6 +634,14 @@ def test_rosbag_inconsistent_images(tmp_path: Path) -> None:
     b.image("/c/depth", 1.0, "camera_depth_optical_frame", "16UC1", depth_mm_at(0))
     b.image("/c/color", 1.0, OPTICAL, "rgb8", rgb_at(0))
     with pytest.raises(SourceError, match="the depth must be registered to the colour image"):
+        next(read_frames(b.close()))
+
+    b = BagWriter(tmp_path / "uncalibrated")
+    b.tf("/tf_static", 0.0, "map", OPTICAL, r=np.eye(3))
+    b.info("/c/info", 1.0, OPTICAL, np.zeros((3, 3)))
+    b.image("/c/depth", 1.0, OPTICAL, "16UC1", depth_mm_at(0))
+    b.image("/c/color", 1.0, OPTICAL, "rgb8", rgb_at(0))
+    with pytest.raises(FrameError, match=r"/c/info has k = \[0.0, .*not a calibrated camera"):
         next(read_frames(b.close()))
 
     b = BagWriter(tmp_path / "info_size")

@@ -5,8 +5,9 @@ What is read:
 
 - **Colour**: ``sensor_msgs/msg/Image`` (``rgb8``, ``bgr8``, ``rgba8``, ``bgra8``) or
   ``sensor_msgs/msg/CompressedImage`` (JPEG or PNG, decoded with Pillow).
-- **Depth**: ``sensor_msgs/msg/Image``, ``16UC1`` / ``mono16`` (``depth_scale`` units per
-  metre, default 1000: millimetres, REP 118) or ``32FC1`` (metres; ``±inf``, REP 118's
+- **Depth**: ``sensor_msgs/msg/Image``, ``16UC1`` (``depth_scale`` units per metre,
+  default 1000: millimetres, REP 118; also ``mono16`` on a named ``depth_topic``, since
+  16-bit infrared images are ``mono16`` too) or ``32FC1`` (metres; ``±inf``, REP 118's
   "out of range", becomes ``NaN``). The depth must be registered to the colour image
   (same size and ``header.frame_id``, e.g. RealSense ``aligned_depth_to_color``).
 - **Intrinsics**: ``sensor_msgs/msg/CameraInfo``, its ``k`` (row-major 3x3); the latest
@@ -45,7 +46,6 @@ import numpy as np
 from limp_py.perception.frame import Frame, FrameError, SourceError
 from limp_py.perception.sources._common import (
     COLOR_ENCODINGS,
-    DEPTH_ENCODINGS,
     Intrinsics,
     MissingDataError,
     OnMissing,
@@ -77,6 +77,8 @@ COMPRESSED = "sensor_msgs/msg/CompressedImage"
 INFO = "sensor_msgs/msg/CameraInfo"
 TF = "tf2_msgs/msg/TFMessage"
 TF_TOPICS = ("/tf", "/tf_static")
+# Depth topics chosen automatically (a mono16 topic may be infrared: name it to use it).
+AUTO_DEPTH_ENCODINGS = ("16UC1", "32FC1")
 MM_PER_M = 1000.0
 
 
@@ -173,7 +175,7 @@ def _kind(msgtype: str, encoding: str) -> str:
     if msgtype == IMAGE:
         if encoding in COLOR_ENCODINGS:
             return "color"
-        if encoding in DEPTH_ENCODINGS:
+        if encoding in AUTO_DEPTH_ENCODINGS:
             return "depth"
     return "other"
 
@@ -225,7 +227,7 @@ def _select(path: Path, reader: Reader, store: Typestore, *, color: str | None,
     color_t = named(color, "color", (IMAGE, COMPRESSED)) if color else auto(
         "color", "color", f"{IMAGE} {'/'.join(COLOR_ENCODINGS)} or {COMPRESSED}")
     depth_t = named(depth, "depth", (IMAGE,)) if depth else auto(
-        "depth", "depth", f"{IMAGE} {'/'.join(DEPTH_ENCODINGS)}")
+        "depth", "depth", f"{IMAGE} {'/'.join(AUTO_DEPTH_ENCODINGS)}")
     if color_t == depth_t:
         raise SourceError(f"{path}: color and depth topic are both {color_t}")
     i = None
