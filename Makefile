@@ -31,6 +31,9 @@ $(VENV)/.installed: pyproject.toml
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q "maturin>=1.16,<2" "pytest>=8" "mcap>=1.2" "mcap-protobuf-support>=0.5" "numpy>=1.24" "mypy>=1.10" \
 	  "bosdyn-client>=5,<6" "bosdyn-api>=5,<6" "bosdyn-core>=5,<6"
+	# The [perception] extra (pyproject.toml), so that its tests run too.
+	$(VENV)/bin/pip install -q "torch==2.15.*" "torchvision==0.29.*" "transformers==5.23.*" \
+	  "pillow>=10" "rosbags>=0.11,<0.12" "tqdm>=4.66" "foxglove-schemas-protobuf>=0.4"
 	touch $@
 
 # The README's `pip install .`, with cargo's dev profile so that it reuses the test build.

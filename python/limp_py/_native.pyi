@@ -77,6 +77,8 @@ class PlanJsonError(PlanError):
     line: int
     column: int
 
+class PerceptionError(LimpError): ...
+
 @final
 class Formula:
     """A parsed CRD-LTL formula; ``str()`` is the canonical form."""
@@ -277,3 +279,61 @@ def execute(
     frame: Literal["viewer", "map"] = "viewer",
     thresholds: dict[str, float] | None = None,
 ) -> Execution: ...
+
+@final
+class PerceptionFusion:
+    """Fuses detections (mask + depth + intrinsics + pose) into object instances."""
+
+    def __new__(
+        cls,
+        *,
+        voxel: float | None = None,
+        min_overlap: float | None = None,
+        max_centroid_distance: float | None = None,
+        min_points: int | None = None,
+        label_similarity: float | None = None,
+    ) -> PerceptionFusion: ...
+    def add(
+        self,
+        frame: str,
+        label: str,
+        score: float,
+        depth: npt.NDArray[np.float32],
+        k: npt.NDArray[np.float64],
+        t_map_camera: npt.NDArray[np.float64],
+        mask: npt.NDArray[np.bool_],
+    ) -> int | None: ...
+    def finish(self) -> list[dict[str, Any]]: ...
+
+@final
+class EnvironmentMap:
+    """The voxel-downsampled cloud of every frame's depth."""
+
+    def __new__(cls, voxel: float) -> EnvironmentMap: ...
+    def add_frame(
+        self,
+        depth: npt.NDArray[np.float32],
+        k: npt.NDArray[np.float64],
+        t_map_camera: npt.NDArray[np.float64],
+        stride: int,
+    ) -> None: ...
+    def points(self) -> npt.NDArray[np.float64]: ...
+    def __len__(self) -> int: ...
+
+def perception_back_project(
+    depth: npt.NDArray[np.float32],
+    k: npt.NDArray[np.float64],
+    t_map_camera: npt.NDArray[np.float64],
+    mask: npt.NDArray[np.bool_] | None = None,
+    stride: int = 1,
+) -> npt.NDArray[np.float64]: ...
+def perception_render(
+    scene: Scene,
+    k: npt.NDArray[np.float64],
+    t_map_camera: npt.NDArray[np.float64],
+    width: int,
+    height: int,
+    floor: bool,
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.uint32]]: ...
+def perception_look_at(eye: Sequence[float], target: Sequence[float]) -> npt.NDArray[np.float64]: ...
+def label_matches(query: str, label: str) -> bool: ...

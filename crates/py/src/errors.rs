@@ -26,6 +26,12 @@ pyo3::create_exception!(
 );
 pyo3::create_exception!(
     limp_py,
+    PerceptionError,
+    LimpError,
+    "RGB-D data that perception cannot use: sizes that disagree, bad depth, intrinsics or pose, a bad fusion setting."
+);
+pyo3::create_exception!(
+    limp_py,
     SceneError,
     LimpError,
     "A scene cannot be read, written or validated."
@@ -136,6 +142,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PlanError", py.get_type::<PlanError>())?;
     m.add("InfeasibleError", py.get_type::<InfeasibleError>())?;
     m.add("PlanJsonError", py.get_type::<PlanJsonError>())?;
+    m.add("PerceptionError", py.get_type::<PerceptionError>())?;
     Ok(())
 }
 

@@ -15,6 +15,7 @@ pub mod automaton;
 pub mod errors;
 pub mod execute;
 pub mod formula;
+pub mod perception;
 pub mod plan;
 pub mod scene;
 
@@ -39,5 +40,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<execute::PySimExecutor>()?;
     m.add_class::<execute::PyExecution>()?;
     m.add_function(wrap_pyfunction!(execute::execute, m)?)?;
+    m.add_class::<perception::PyFusion>()?;
+    m.add_class::<perception::PyEnvironmentMap>()?;
+    m.add_function(wrap_pyfunction!(perception::perception_back_project, m)?)?;
+    m.add_function(wrap_pyfunction!(perception::perception_render, m)?)?;
+    m.add_function(wrap_pyfunction!(perception::perception_look_at, m)?)?;
+    m.add_function(wrap_pyfunction!(perception::label_matches, m)?)?;
     Ok(())
 }

@@ -1,0 +1,240 @@
+"""The perception pipeline end to end on a fixture scene it does not know.
+
+The Rust renderer ray-casts the ``home`` fixture scene from a robot's camera tour (96
+views, 320x240, depth noise σ = 1 cm); the oracle detector, which knows the scene,
+answers the queries of the scene's fixture instructions with seeded misses (15 %) and
+invented boxes (one in ten frames). The pipeline fuses what it sees into a scene, and the tests
+judge it against the truth, independently of the pipeline's code:
+
+- no phantom: every instance lies on a real object its label names;
+- one instance per visible object (100 pixels or more in three truth renders or more);
+- centres within 5 cm: of the true box for the objects the tour saw whole (their visible
+  extent covers 90 % of the box on every axis), and of the visible part for all. An
+  invented box that lands on a real object joins it and can pull its box (its mask is
+  the whole box interior): those instances are held to 15 cm;
+- the fixture instructions plan to the same objects on the perceived scene as on the
+  spec scene.
+
+The spec's open doors (boxes standing in the doorways that are not obstacles) are taken
+out of the scene first, for both sides of the comparison: a camera sees an open doorway,
+and a slab rendered in it would close it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import limp_py
+from limp_py._native import label_matches, perception_back_project
+from limp_py.perception import (
+    Frame,
+    FrameError,
+    OracleDetector,
+    PerceptionError,
+    camera_tour,
+    perceive,
+    queries_from_instruction,
+    render_frames,
+)
+
+REPO = Path(__file__).resolve().parents[2]
+SCENE = "home"
+NOISE = 0.01
+
+
+def _instructions() -> list[str]:
+    coverage = json.loads((REPO / "fixtures/scenes/coverage.json").read_text())
+    return [i["instruction"] for i in coverage["instructions"] if i["scene"] == SCENE]
+
+
+@pytest.fixture(scope="module")
+def world():
+    spec = json.loads((REPO / f"fixtures/scenes/{SCENE}.json").read_text())
+    band = spec["robot"]["height"]
+    spec["objects"] = [
+        o for o in spec["objects"]
+        if o.get("obstacle", True) or o["center"][2] - o["size"][2] / 2 > 0.01 or o["size"][2] < band
+    ]
+    scene = limp_py.Scene.from_spec(spec)
+    queries: list[str] = []
+    for text in _instructions():
+        queries += [q for q in queries_from_instruction(text) if q not in queries]
+    poses = camera_tour(scene, spacing=1.5, headings=8)
+    clean = render_frames(scene, poses)
+    rng = np.random.default_rng(11)
+    noisy = []
+    for f in clean:
+        depth = f.depth.copy()
+        hit = depth > 0
+        depth[hit] += rng.normal(0.0, NOISE, int(hit.sum())).astype(np.float32)
+        noisy.append(Frame(rgb=f.rgb, depth=depth, K=f.K, T_map_camera=f.T_map_camera,
+                           timestamp=f.timestamp, frame_id=f.frame_id))
+    detector = OracleDetector(scene, miss_rate=0.15, false_positives=0.1, seed=3)
+    found = perceive(noisy, queries, detector=detector)
+    # The truth of what the tour saw: each object's noiseless visible points.
+    truth = OracleDetector(scene)
+    seen: dict[int, list[np.ndarray]] = defaultdict(list)
+    frames_seen: dict[int, int] = defaultdict(int)  # frames with 100 pixels of it
+    for f in clean:
+        ids = truth.truth(f)
+        for i in np.unique(ids[ids > 0]).tolist():
+            mask = ids == i
+            if mask.sum() < truth.min_pixels:
+                continue
+            frames_seen[i - 1] += int(mask.sum() >= 100)
+            seen[i - 1].append(perception_back_project(f.depth, f.K, f.T_map_camera, mask, 2))
+    objects = scene.objects
+    queried = {
+        k for k, o in enumerate(objects) if any(label_matches(q, o["label"]) for q in queries)
+    }
+    # With 15 % misses, an object in two frames may be detected in one and rightly left
+    # out; three frames make two detections all but certain.
+    visible = {k for k in queried if frames_seen[k] >= 3}
+    boxes = {k: _robust_box(np.concatenate(seen[k])) for k in queried if seen[k]}
+    return scene, queries, found, objects, visible, boxes, detector.invented
+
+
+def _robust_box(points: np.ndarray, voxel: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """The 2nd-98th percentile box of the points' 2 cm voxel centroids: the estimator the
+    pipeline uses, here on noiseless points."""
+    keys, inverse = np.unique(np.floor(points / voxel).astype(np.int64), axis=0,
+                              return_inverse=True)
+    inverse = inverse.reshape(-1)
+    centroids = np.zeros((len(keys), 3))
+    np.add.at(centroids, inverse, points)
+    centroids /= np.bincount(inverse)[:, None]
+    return np.percentile(centroids, 2, axis=0), np.percentile(centroids, 98, axis=0)
+
+
+def _owner(instance, objects) -> int:
+    """The object the instance lies on: the nearest one its label names."""
+    dist = [
+        np.linalg.norm(np.asarray(o["center"]) - instance.center)
+        if label_matches(instance.label, o["label"])
+        else np.inf
+        for o in objects
+    ]
+    return int(np.argmin(dist))
+
+
+def test_every_instance_lies_on_an_object_its_label_names(world):
+    _, _, found, objects, _, _, _ = world
+    assert len(found.instances) > 20
+    for i in found.instances:
+        o = objects[_owner(i, objects)]
+        c, half = np.asarray(o["center"]), np.asarray(o["size"]) / 2
+        gap = np.linalg.norm(np.maximum(np.abs(np.asarray(i.center) - c) - half, 0.0))
+        assert gap < 0.05, f"{i.id} at {i.center} is {gap:.2f} m off {o['id']}"
+    # The invented boxes were seen once each and left out.
+    assert found.dropped > 0
+
+
+def test_one_instance_per_visible_object_and_query(world):
+    _, queries, found, objects, visible, _, _ = world
+    per_object: dict[tuple[int, str], list[str]] = defaultdict(list)
+    for i in found.instances:
+        per_object[(_owner(i, objects), i.label)].append(i.id)
+    duplicates = {k: v for k, v in per_object.items() if len(v) > 1}
+    assert not duplicates, duplicates
+    found_objects = {k for k, _ in per_object}
+    missing = [objects[k]["id"] for k in sorted(visible - found_objects)]
+    assert not missing, f"visible but not perceived: {missing}"
+
+
+def test_centres_are_within_5_cm(world):
+    _, _, found, objects, _, boxes, invented = world
+    whole, errors, dragged = 0, [], 0
+    for i in found.instances:
+        k = _owner(i, objects)
+        lo, hi = boxes[k]
+        seen_centre = (lo + hi) / 2
+        if any((e["frame"], e["label"], e["score"]) in invented for e in i.evidence):
+            dragged += 1
+            assert np.linalg.norm(np.asarray(i.center) - seen_centre) < 0.15, i.id
+            continue
+        assert np.linalg.norm(np.asarray(i.center) - seen_centre) < 0.05, (i.id, i.center, seen_centre)
+        size = np.asarray(objects[k]["size"])
+        if np.all(hi - lo >= 0.9 * size):
+            whole += 1
+            errors.append(np.linalg.norm(np.asarray(i.center) - np.asarray(objects[k]["center"])))
+    assert whole >= 10, f"only {whole} objects were seen whole"
+    assert dragged <= 3, dragged
+    assert max(errors) < 0.05, max(errors)
+
+
+def test_fixture_instructions_plan_to_the_same_objects(world):
+    scene, _, found, objects, _, _, _ = world
+    perceived = found.scene(name="home_perceived", robot_start=scene.robot_start,
+                            robot_radius=scene.robot_radius)
+    owner = {i.id: objects[_owner(i, objects)]["id"] for i in found.instances}
+    compared = 0
+    for text in _instructions():
+        try:
+            truth_plan = limp_py.plan(scene, text)
+        except limp_py.LimpError:
+            continue
+        referents = {i for _, ids in truth_plan.referents for i in ids}
+        if not referents <= set(owner.values()):
+            continue  # the tour missed a candidate: grounding may rightly differ
+        plan = limp_py.plan(perceived, text)
+        assert plan.verified, (text, plan.verification_error)
+        got = [owner.get(s["target_id"], s["target_id"]) for s in plan.steps]
+        want = [s["target_id"] for s in truth_plan.steps]
+        assert got == want, text
+        compared += 1
+    assert compared >= 8, compared
+
+
+def test_the_perceived_scene_round_trips_through_a_scene_mcap(world, tmp_path):
+    _, _, found, _, _, _, _ = world
+    scene = found.scene(name="home_perceived")
+    path = tmp_path / "perceived.mcap"
+    scene.to_mcap(path)
+    back = limp_py.Scene.from_mcap(path)
+    assert [o["id"] for o in back.objects] == [i.id for i in found.instances]
+    first = back.objects[0]
+    assert first["evidence"] and first["evidence"][0]["points"] > 0
+    assert {e["frame"] for e in first["evidence"]} == {e["frame"] for e in found.instances[0].evidence}
+
+
+def _frame(**change):
+    base = dict(rgb=np.zeros((4, 6, 3), np.uint8), depth=np.ones((4, 6), np.float32),
+                K=np.array([[100.0, 0, 3], [0, 100.0, 2], [0, 0, 1]]), T_map_camera=np.eye(4),
+                timestamp=0.0, frame_id="f7")
+    base.update(change)
+    return Frame(**base)
+
+
+def test_bad_frames_are_named():
+    with pytest.raises(FrameError, match=r"frame f7: depth is 4x5 but rgb is 4x6"):
+        _frame(depth=np.ones((4, 5), np.float32)).validate()
+    bad = np.ones((4, 6), np.float32)
+    bad[2, 3] = -1
+    with pytest.raises(FrameError, match=r"frame f7: depth at pixel \(u=3, v=2\) is -1"):
+        _frame(depth=bad).validate()
+    with pytest.raises(FrameError, match="not a rigid transform"):
+        _frame(T_map_camera=np.diag([2.0, 1, 1, 1])).validate()
+    with pytest.raises(FrameError, match="K must be"):
+        _frame(K=np.eye(3) * -1).validate()
+
+
+def test_the_native_geometry_refuses_what_it_cannot_use():
+    depth = np.ones((4, 6), np.float32)
+    k = np.array([[100.0, 0, 3], [0, 100.0, 2], [0, 0, 1]])
+    with pytest.raises(PerceptionError, match="not a rigid transform"):
+        perception_back_project(depth, k, np.diag([1.0, 1, 1, 2]))
+    with pytest.raises(PerceptionError, match="mask has 20 pixels but depth has 24"):
+        perception_back_project(depth, k, np.eye(4), np.ones((4, 5), bool))
+    fusion = limp_py._native.PerceptionFusion()
+    with pytest.raises(PerceptionError, match="mask is 4x5 but depth is 4x6"):
+        fusion.add("f0", "mug", 0.9, depth, k, np.eye(4), np.ones((4, 5), bool))
+    with pytest.raises(PerceptionError, match="fusion voxel"):
+        limp_py._native.PerceptionFusion(voxel=float("nan"))
+    with pytest.raises(PerceptionError, match="no queries"):
+        perceive([_frame()], [" "], detector=OracleDetector(limp_py.Scene.from_spec(
+            REPO / f"fixtures/scenes/{SCENE}.json")))
