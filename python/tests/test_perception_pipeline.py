@@ -23,11 +23,15 @@ and a slab rendered in it would close it.
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from conftest import limp_binary
 
 import limp_py
 from limp_py._native import label_matches, perception_back_project
@@ -37,6 +41,7 @@ from limp_py.perception import (
     OracleDetector,
     PerceptionError,
     camera_tour,
+    look_at,
     perceive,
     queries_from_instruction,
     render_frames,
@@ -238,3 +243,52 @@ def test_the_native_geometry_refuses_what_it_cannot_use():
     with pytest.raises(PerceptionError, match="no queries"):
         perceive([_frame()], [" "], detector=OracleDetector(limp_py.Scene.from_spec(
             REPO / f"fixtures/scenes/{SCENE}.json")))
+
+
+def _perceive_command(*args: str) -> subprocess.CompletedProcess[str]:
+    """``limp-perceive``, the console script, as a user runs it."""
+    exe = Path(sys.executable).with_name("limp-perceive")
+    return subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=600)
+
+
+def test_limp_perceive_writes_a_scene_that_limp_plan_reads(tmp_path):
+    pytest.importorskip("mcap_protobuf")
+    from limp_py.perception.sources import write_keyframes
+
+    scene = limp_py.Scene.from_spec(REPO / "fixtures/scenes/kitchen_lounge.json")
+    start = np.asarray(scene.robot_start)
+    eye = start + [0.0, 0.0, 1.2]
+    poses = [
+        look_at(eye, eye + [np.cos(a), np.sin(a), -0.35])
+        for a in np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    ]
+    keyframes = tmp_path / "tour.mcap"
+    write_keyframes(keyframes, render_frames(scene, poses, depth_noise=0.005))
+    out = tmp_path / "perceived.mcap"
+    done = _perceive_command(str(keyframes), "-o", str(out), "--queries", "sofa,table,chair",
+                             "--detector", "oracle", "--truth",
+                             str(REPO / "fixtures/scenes/kitchen_lounge.json"), "--no-progress")
+    assert done.returncode == 0, done.stderr
+    assert "12 frames" in done.stdout and f"wrote {out}" in done.stdout
+    perceived = limp_py.Scene.from_mcap(out)
+    assert perceived.objects and all(o["evidence"] for o in perceived.objects)
+    label = perceived.objects[0]["label"]
+    plan = subprocess.run([str(limp_binary()), "plan", "--map", str(out), "--instruction",
+                           f"go to the {label}"], capture_output=True, text=True, timeout=600)
+    assert plan.returncode == 0, plan.stderr
+    assert "verified: yes" in plan.stdout
+
+
+def test_limp_perceive_refuses_bad_input_and_writes_nothing(tmp_path):
+    out = tmp_path / "never.mcap"
+    done = _perceive_command(str(tmp_path / "missing"), "-o", str(out), "--queries", "mug",
+                             "--detector", "oracle", "--truth",
+                             str(REPO / "fixtures/scenes/home.json"))
+    assert done.returncode == 2
+    assert "missing" in done.stderr
+    done = _perceive_command(str(tmp_path), "-o", str(out), "--queries", "mug",
+                             "--detector", "oracle")
+    assert done.returncode == 2 and "--truth" in done.stderr
+    done = _perceive_command(str(tmp_path), "-o", str(out), "--queries", " , ")
+    assert done.returncode == 2 and "--queries" in done.stderr
+    assert not out.exists()

@@ -353,7 +353,7 @@ pub fn mask_points_strided(
         return Ok(Vec::new());
     }
     let mut depths: Vec<f64> = pixels.iter().map(|p| p.2).collect();
-    depths.sort_by(f64::total_cmp);
+    depths.sort_unstable_by(f64::total_cmp);
     let mid = depths.len() / 2;
     let gap = MIN_DEPTH_GAP.max(RELATIVE_DEPTH_GAP * depths[mid]);
     let mut lo = mid;
