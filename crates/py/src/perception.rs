@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::PerceptionError as PyPerceptionError;
-use crate::scene::PyScene;
+use crate::scene::{PyScene, evidence_dicts};
 
 fn error(e: &PerceptionError) -> PyErr {
     PyPerceptionError::new_err(e.to_string())
@@ -183,16 +183,8 @@ fn instance_dict<'py>(py: Python<'py>, i: &Instance) -> PyResult<Bound<'py, PyDi
     let evidence = i
         .evidence
         .iter()
-        .map(|e| {
-            let item = PyDict::new(py);
-            item.set_item("frame", &e.frame)?;
-            item.set_item("label", &e.label)?;
-            item.set_item("score", e.score)?;
-            item.set_item("points", e.points)?;
-            Ok(item)
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    d.set_item("evidence", evidence)?;
+        .map(|e| (e.frame.as_str(), e.label.as_str(), e.score, e.points));
+    d.set_item("evidence", evidence_dicts(py, evidence)?)?;
     Ok(d)
 }
 

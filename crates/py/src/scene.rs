@@ -305,16 +305,8 @@ impl PyScene {
                 let evidence = o
                     .evidence
                     .iter()
-                    .map(|e| {
-                        let item = PyDict::new(py);
-                        item.set_item("frame", &e.frame)?;
-                        item.set_item("label", &e.label)?;
-                        item.set_item("score", e.score)?;
-                        item.set_item("points", e.points)?;
-                        Ok(item)
-                    })
-                    .collect::<PyResult<Vec<_>>>()?;
-                d.set_item("evidence", evidence)?;
+                    .map(|e| (e.frame.as_str(), e.label.as_str(), e.score, e.points));
+                d.set_item("evidence", evidence_dicts(py, evidence)?)?;
                 Ok(d)
             })
             .collect()
@@ -328,6 +320,23 @@ impl PyScene {
             self.inner.obstacles().len()
         )
     }
+}
+
+/// Perception evidence as dicts `frame`, `label`, `score`, `points`.
+pub(crate) fn evidence_dicts<'py, 'a>(
+    py: Python<'py>,
+    items: impl Iterator<Item = (&'a str, &'a str, f64, usize)>,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    items
+        .map(|(frame, label, score, points)| {
+            let item = PyDict::new(py);
+            item.set_item("frame", frame)?;
+            item.set_item("label", label)?;
+            item.set_item("score", score)?;
+            item.set_item("points", points)?;
+            Ok(item)
+        })
+        .collect()
 }
 
 /// The default options with the frame named `frame` (`"viewer"` or `"map"`, as
