@@ -29,10 +29,9 @@
 //!
 //! When several instances qualify, the view joins the one with the largest overlap
 //! (then the largest containment, then the nearest centroid, then the lowest index)
-//! and the others are merged into
-//! it: the view showed that they are one object. [`Fusion::finish`] repeats the same
-//! test between instances until nothing merges, because an instance can grow into
-//! another after both were created.
+//! and the others are merged into it: the view showed that they are one object.
+//! [`Fusion::finish`] repeats the same test between instances until nothing merges,
+//! because an instance can grow into another after both were created.
 //!
 //! An instance keeps, per voxel, the sum and count of its points (voxel
 //! downsampling), and one [`Evidence`] per view. Its label is the label with the

@@ -9,10 +9,11 @@
 //! - [`geometry`]: [`instance_geometry`], a robust centre (per-axis median) and extent
 //!   (2nd–98th percentile) of a point set.
 //! - [`fusion`]: [`Fusion`] merges [`View`]s into [`Instance`]s by label similarity and
-//!   voxel overlap or centroid distance; [`label_similarity`] is in [`label`].
+//!   voxel overlap, containment or centroid distance; [`label_similarity`] is in
+//!   [`label`].
 //! - [`environment`]: [`EnvironmentMap`], the voxel-downsampled cloud of all frames.
-//! - [`render`]: a box renderer ([`render()`], [`look_at`]) giving RGB, depth and instance
-//!   masks, for tests and benchmarks.
+//! - [`mod@render`]: a box renderer ([`render()`], [`look_at`]) giving RGB, depth and
+//!   instance masks, for tests and benchmarks.
 //! - [`error`]: the crate's [`PerceptionError`].
 //!
 //! Conventions: depth in metres (`f32`, row-major, `NaN` or `0` for no reading), pixel

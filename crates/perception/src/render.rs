@@ -1,5 +1,5 @@
 //! A small RGB-D renderer of axis-aligned boxes, for tests and benchmarks of the
-//! perception path without a camera: [`render`] casts one ray per pixel against the
+//! perception path without a camera: [`render()`] casts one ray per pixel against the
 //! boxes with parry3d and writes colour, optical-z depth and instance ids; [`look_at`]
 //! places a camera.
 //!
