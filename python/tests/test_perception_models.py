@@ -469,3 +469,28 @@ def test_box_segmenter_keeps_the_order_of_the_detections(wall_and_box: np.ndarra
 
 def test_segment_module_example() -> None:
     assert doctest.testmod(segment).failed == 0
+
+
+@pytest.mark.parametrize("kind", ["owlvit", "owlv2"])
+def test_the_whole_pipeline_accepts_the_models_output(models: dict[str, Path], kind: str) -> None:
+    """Tiny random detectors and SAM drive ``perceive`` on rendered frames of a fixture
+    scene: every instance's evidence answers one of the queries, and the result is a
+    scene ``limp plan`` can read."""
+    import limp_py
+    from limp_py.perception import camera_tour, perceive, render_frames
+
+    repo = Path(__file__).resolve().parents[2]
+    scene = limp_py.Scene.from_spec(repo / "fixtures/scenes/home.json")
+    frames = render_frames(scene, camera_tour(scene, spacing=4.0, headings=2)[:6],
+                           width=96, height=72)
+    queries = ["sofa", "table"]
+    detector = DETECTORS[kind](models[f"{kind}-wide"], threshold=0.0)
+    found = perceive(frames, queries, detector=detector, segmenter=SamSegmenter(models["sam"]),
+                     min_views=1, min_support=0.0)
+    assert found.frames == 6
+    for i in found.instances:
+        assert {e["label"] for e in i.evidence} <= set(queries)
+        assert 0.0 <= i.score <= 1.0
+    again = perceive(frames, queries, detector=detector, segmenter=BoxSegmenter(), min_views=1,
+                     min_support=0.0)
+    assert again.scene(name="tiny").name == "tiny"
