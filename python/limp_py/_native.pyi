@@ -292,6 +292,7 @@ class PerceptionFusion:
         max_centroid_distance: float | None = None,
         min_points: int | None = None,
         label_similarity: float | None = None,
+        min_containment: float | None = None,
     ) -> PerceptionFusion: ...
     def add(
         self,

@@ -139,14 +139,16 @@ def test_every_instance_lies_on_an_object_its_label_names(world):
     assert found.dropped > 0
 
 
-def test_one_instance_per_visible_object_and_query(world):
+def test_one_instance_per_visible_object(world):
     _, queries, found, objects, visible, _, _ = world
-    per_object: dict[tuple[int, str], list[str]] = defaultdict(list)
+    per_object: dict[int, list[str]] = defaultdict(list)
     for i in found.instances:
-        per_object[(_owner(i, objects), i.label)].append(i.id)
-    duplicates = {k: v for k, v in per_object.items() if len(v) > 1}
+        per_object[_owner(i, objects)].append(i.id)
+    duplicates = {objects[k]["id"]: v for k, v in per_object.items() if len(v) > 1}
     assert not duplicates, duplicates
-    found_objects = {k for k, _ in per_object}
+    # Queries that name one object (`dustbin`, `trash can`, `trash bin`) found one instance.
+    assert any(len({e["label"] for e in i.evidence}) > 1 for i in found.instances)
+    found_objects = set(per_object)
     missing = [objects[k]["id"] for k in sorted(visible - found_objects)]
     assert not missing, f"visible but not perceived: {missing}"
 

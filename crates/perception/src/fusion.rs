@@ -89,8 +89,8 @@ pub struct FusionConfig {
     pub min_points: usize,
     /// Least [`label_similarity`] for two labels to be one object, in `[0, 1]`.
     /// Default 0.7: it needs the same head noun (a different head scores at most 0.5)
-    /// and modifiers that agree: `plush toy` / `green plush toy` 0.83 and `table` /
-    /// `coffee table` 0.75 join, while `milk bottle` / `cooking oil bottle` 0.63 and
+    /// and modifiers that agree: `plush toy` / `green plush toy` and `table` / `coffee
+    /// table` (one names the other: 1) join, while `milk bottle` / `cooking oil bottle` 0.63 and
     /// `red sofa` / `blue sofa` 0.67 (other objects of one kind) stay apart.
     pub label_similarity: f64,
 }
@@ -549,20 +549,21 @@ mod tests {
 
     #[test]
     fn finish_merges_instances_that_grew_together() {
-        // With a label threshold of 1, "table" and "coffee table" never merge, not even
-        // once a later "table" view covers both.
+        // With a label threshold of 1, "dining table" and "coffee table" (0.67) never
+        // merge, not even once a later "dining table" view covers both.
         let config = FusionConfig {
             label_similarity: 1.0,
             ..FusionConfig::default()
         };
         let mut f = Fusion::new(config).unwrap();
-        f.add(view("0", "table", 0.5, patch(0.0, 0.0, 0.7, 0.3)));
+        f.add(view("0", "dining table", 0.5, patch(0.0, 0.0, 0.7, 0.3)));
         f.add(view("0", "coffee table", 0.5, patch(0.5, 0.0, 0.7, 0.3)));
-        f.add(view("1", "table", 0.5, patch(0.0, 0.0, 0.7, 0.8)));
+        f.add(view("1", "dining table", 0.5, patch(0.0, 0.0, 0.7, 0.8)));
         assert_eq!(f.clone().finish().len(), 2);
-        // With the default threshold (similarity 0.75 >= 0.6) that view merges all.
+        // With the default threshold, a "table" view (it names both: similarity 1)
+        // covering both merges them.
         let mut f = Fusion::new(FusionConfig::default()).unwrap();
-        f.add(view("0", "table", 0.5, patch(0.0, 0.0, 0.7, 0.3)));
+        f.add(view("0", "dining table", 0.5, patch(0.0, 0.0, 0.7, 0.3)));
         f.add(view("0", "coffee table", 0.5, patch(0.5, 0.0, 0.7, 0.3)));
         assert_eq!(f.instances().len(), 2);
         f.add(view("1", "table", 0.5, patch(0.0, 0.0, 0.7, 0.8)));

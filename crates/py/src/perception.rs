@@ -84,13 +84,14 @@ pub struct PyFusion {
 impl PyFusion {
     #[new]
     #[pyo3(signature = (*, voxel = None, min_overlap = None, max_centroid_distance = None,
-        min_points = None, label_similarity = None))]
+        min_points = None, label_similarity = None, min_containment = None))]
     fn new(
         voxel: Option<f64>,
         min_overlap: Option<f64>,
         max_centroid_distance: Option<f64>,
         min_points: Option<usize>,
         label_similarity: Option<f64>,
+        min_containment: Option<f64>,
     ) -> PyResult<Self> {
         let d = FusionConfig::default();
         let config = FusionConfig {
@@ -100,8 +101,12 @@ impl PyFusion {
             min_points: min_points.unwrap_or(d.min_points),
             label_similarity: label_similarity.unwrap_or(d.label_similarity),
         };
+        let mut fusion = Fusion::new(config).map_err(|e| error(&e))?;
+        if let Some(c) = min_containment {
+            fusion = fusion.with_min_containment(c).map_err(|e| error(&e))?;
+        }
         Ok(Self {
-            inner: Some(Fusion::new(config).map_err(|e| error(&e))?),
+            inner: Some(fusion),
         })
     }
 

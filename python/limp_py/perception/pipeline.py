@@ -85,6 +85,7 @@ class FusionSettings:
     max_centroid_distance: float | None = None
     min_points: int | None = None
     label_similarity: float | None = None
+    min_containment: float | None = None
 
     def kwargs(self) -> dict[str, Any]:
         return {k: v for k, v in self.__dict__.items() if v is not None}
