@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from limp_py.perception.frame import Frame, FrameError, SourceError
+from limp_py.perception.frame import Frame, FrameError, PerceptionError, SourceError
 from limp_py.perception.geometry import (
     back_project,
     interpolate_pose,
@@ -99,10 +99,10 @@ def test_back_project_by_hand() -> None:
               timestamp=0.0, frame_id="f")
     cam = np.array([[(0 - 1.5) * 1.0 / 4, 0.0, 1.0], [(3 - 1.5) * 2.0 / 4, (2 - 1) * 2.0 / 2, 2.0]])
     expected = cam @ rz(math.pi / 2).T + [1.0, 2.0, 3.0]
-    np.testing.assert_allclose(back_project(f), expected)
+    np.testing.assert_allclose(back_project(f), expected, atol=1e-12)
     # stride keeps pixels with u % 2 == v % 2 == 0: only (0, 0), which is empty here.
     assert back_project(f, stride=2).shape == (0, 3)
-    with pytest.raises(ValueError, match="stride"):
+    with pytest.raises(PerceptionError, match="stride"):
         back_project(f, stride=0)
 
 

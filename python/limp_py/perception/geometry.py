@@ -1,11 +1,10 @@
-"""Reference geometry in pure numpy: back-projection of a :class:`Frame` into the map
-frame, and the rigid-transform helpers the frame readers use (quaternions ``x y z w``,
+"""Frame geometry: back-projection of a :class:`Frame` into the map frame (the Rust core's),
+and the rigid-transform helpers the frame readers use (quaternions ``x y z w``,
 interpolation between two poses).
 
-``back_project`` is the reference the Rust back-projection (``limp-perception``) is
-checked against: a pixel ``(u, v)`` (column, row; centre at ``(u, v)``) with depth ``d``
-is the optical-frame point ``((u - cx) d / fx, (v - cy) d / fy, d)``, which
-``T_map_camera`` takes to the map frame.
+A pixel ``(u, v)`` (column, row; centre at ``(u, v)``) with depth ``d`` is the
+optical-frame point ``((u - cx) d / fx, (v - cy) d / fy, d)``, which ``T_map_camera``
+takes to the map frame; the tests check it by hand and on the real Redwood frames.
 
 >>> import numpy as np
 >>> from limp_py.perception.frame import Frame
@@ -22,6 +21,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from limp_py import _native
+
 if TYPE_CHECKING:
     import numpy.typing as npt
 
@@ -37,26 +38,20 @@ __all__ = [
 
 
 def back_project(frame: Frame, *, stride: int = 1) -> npt.NDArray[np.float64]:
-    """The map-frame points of ``frame``'s valid depth pixels, ``N x 3`` ``float64``.
+    """The map-frame points of ``frame``'s pixels with a reading, ``N x 3`` ``float64``,
+    computed by the Rust core (``limp-perception``).
 
     Pixels ``(u, v)`` with ``u % stride == 0`` and ``v % stride == 0`` are used, in
-    row-major order (row ``v``, then column ``u``); a pixel is valid when its depth is
-    finite and positive. ``frame`` is used as given (call ``frame.validate()`` first for
-    a checked one).
+    row-major order (row ``v``, then column ``u``). Raises ``PerceptionError`` for a
+    zero stride, negative or infinite depth, or a pose that is not rigid.
     """
-    if stride < 1:
-        raise ValueError(f"stride must be >= 1, got {stride}")
-    depth = np.asarray(frame.depth, dtype=np.float64)[::stride, ::stride]
-    k = np.asarray(frame.K, dtype=np.float64)
-    v, u = np.nonzero(np.isfinite(depth) & (depth > 0))
-    z = depth[v, u]
-    u_px = u * float(stride)
-    v_px = v * float(stride)
-    cam = np.stack(
-        [(u_px - k[0, 2]) * z / k[0, 0], (v_px - k[1, 2]) * z / k[1, 1], z], axis=1
+    return _native.perception_back_project(
+        np.ascontiguousarray(frame.depth, dtype=np.float32),
+        np.asarray(frame.K, dtype=np.float64),
+        np.asarray(frame.T_map_camera, dtype=np.float64),
+        None,
+        stride,
     )
-    t = np.asarray(frame.T_map_camera, dtype=np.float64)
-    return np.asarray(cam @ t[:3, :3].T + t[:3, 3], dtype=np.float64)
 
 
 def quaternion_to_matrix(q: npt.ArrayLike) -> npt.NDArray[np.float64]:
