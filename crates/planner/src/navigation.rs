@@ -103,12 +103,55 @@ pub(crate) fn free_sampling_cells(
     SamplingCells::new(vec![origin.x, origin.y], grid.resolution(), coords)
 }
 
+/// Whether a cell with `target[i]` can be reached from `start` through cells that
+/// `blocked` leaves free, moving to any of the 8 neighbours (the start itself counts as
+/// free). An over-approximation of where a collision-free path can go: a path between
+/// two cells passes through cells that touch side by side or corner to corner.
+pub(crate) fn reaches_any(
+    blocked: &[bool],
+    dims: [usize; 2],
+    start: usize,
+    target: &[bool],
+) -> bool {
+    let [nx, ny] = dims;
+    if start >= nx * ny {
+        return false;
+    }
+    let mut seen = vec![false; nx * ny];
+    let mut stack = vec![start];
+    seen[start] = true;
+    while let Some(i) = stack.pop() {
+        if target.get(i).copied().unwrap_or(false) {
+            return true;
+        }
+        let (x, y) = (i % nx, i / nx);
+        for dy in -1_isize..=1 {
+            for dx in -1_isize..=1 {
+                let (Some(qx), Some(qy)) = (x.checked_add_signed(dx), y.checked_add_signed(dy))
+                else {
+                    continue;
+                };
+                if qx >= nx || qy >= ny {
+                    continue;
+                }
+                let j = qy * nx + qx;
+                if !seen[j] && !blocked.get(j).copied().unwrap_or(true) {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+    }
+    false
+}
+
 /// The TPSM goal region for FMT*: membership by cell, with one representative per block
 /// of the lattice (so that every goal component is represented without injecting every
 /// cell into the sample set).
 pub(crate) struct CellGoal<'a> {
     grid: &'a NavGrid,
-    mask: Vec<bool>,
+    /// Goal membership by cell index.
+    pub(crate) mask: Vec<bool>,
     representatives: Vec<[f64; 2]>,
 }
 
@@ -250,6 +293,34 @@ mod tests {
             plan_from_start(&grid, &free, &shadow, 500).outcome,
             PlanOutcome::InvalidGoal
         );
+    }
+
+    #[test]
+    fn reachability_goes_round_walls_and_through_corners_but_not_through_walls() {
+        // 5 x 3, a wall in column 2 with a gap at its top row:
+        //   . . . . .      y = 2
+        //   . . # . .      y = 1
+        //   . . # . .      y = 0
+        let dims = [5, 3];
+        let mut blocked = vec![false; 15];
+        blocked[2] = true;
+        blocked[7] = true;
+        let target = |i: usize| {
+            let mut t = vec![false; 15];
+            t[i] = true;
+            t
+        };
+        assert!(reaches_any(&blocked, dims, 0, &target(4)));
+        blocked[12] = true; // close the gap
+        assert!(!reaches_any(&blocked, dims, 0, &target(4)));
+        // Corner to corner: (1, 1) and (2, 2) touch diagonally past blocked (2, 1), (1, 2).
+        let mut blocked = vec![true; 15];
+        blocked[6] = false;
+        blocked[12] = false;
+        assert!(reaches_any(&blocked, dims, 6, &target(12)));
+        // A blocked target cell is never reached; an out-of-grid start reaches nothing.
+        assert!(!reaches_any(&blocked, dims, 6, &target(7)));
+        assert!(!reaches_any(&blocked, dims, 99, &target(12)));
     }
 
     #[test]

@@ -21,7 +21,7 @@ use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc, Tpsm};
 use nalgebra::{Point2, Point3};
 
 use crate::error::{Error, Result};
-use crate::navigation::{CellGoal, TpsmChecker, dilate, free_sampling_cells};
+use crate::navigation::{CellGoal, TpsmChecker, dilate, free_sampling_cells, reaches_any};
 use crate::plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
 use crate::trace::Run;
 use crate::verify::verify_from;
@@ -787,6 +787,12 @@ impl Search<'_, '_> {
             let mut blocked = base_blocked.clone();
             if dilation > 0 {
                 dilate(&violate, &mut blocked, grid.dims(), dilation);
+            }
+            // No goal cell in the start's 8-connected free region: no path can reach
+            // one (a continuous path is 8-connected through free cells), now or with
+            // more dilation, so FMT* is not run.
+            if !reaches_any(&blocked, grid.dims(), start_index, &goal.mask) {
+                break;
             }
             let free_cells = blocked.iter().filter(|b| !**b).count();
             let sampling = free_sampling_cells(grid, &blocked, start_index);
