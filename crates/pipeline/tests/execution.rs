@@ -73,7 +73,7 @@ fn assert_collision_free(scene: &Scene, sim: &Sim) {
 }
 
 /// (scene, object referent, object id, place referent, a place the object is moved to).
-const DELIVERIES: [(&str, &str, &str, &str, [f64; 3]); 4] = [
+const DELIVERIES: [(&str, &str, &str, &str, [f64; 3]); 5] = [
     (
         "kitchen_lounge",
         "sprite_can",
@@ -96,6 +96,13 @@ const DELIVERIES: [(&str, &str, &str, &str, [f64; 3]); 4] = [
         [12.5, 8.0, 0.15],
     ),
     ("apartment", "coke", "coke_1", "sink", [4.0, 1.4, 0.981]),
+    (
+        "office_floor",
+        "coffee_mug",
+        "mug_1",
+        "front_desk",
+        [11.0, 2.4, 0.97],
+    ),
 ];
 
 #[test]
