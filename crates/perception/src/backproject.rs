@@ -312,6 +312,10 @@ pub const MIN_DEPTH_GAP: f64 = 0.1;
 /// noise and pixel footprint grow with distance.
 pub const RELATIVE_DEPTH_GAP: f64 = 0.05;
 
+/// The share of a mask's pixels that must lie within the depth gap ahead for the kept
+/// run to go on: fewer are flying pixels (mixed depths along a depth edge), not surface.
+pub const SPARSE_SHARE: f64 = 0.01;
+
 /// [`mask_points_strided`] with stride 1.
 ///
 /// # Errors
@@ -329,9 +333,13 @@ pub fn mask_points(
 /// farther or nearer than the object.
 ///
 /// The rule: over the mask's pixels with a reading (every `stride`-th row and column),
-/// sort the depths and keep the run around the median depth `m` in which no two
-/// consecutive depths differ by more than `max(MIN_DEPTH_GAP, RELATIVE_DEPTH_GAP * m)`
-/// (10 cm, or 5 % of the distance). An object's own surfaces are continuous in depth,
+/// sort the depths and keep the run around the median depth `m` that grows outward only
+/// while the next `SPARSE_SHARE` of the pixels (1 %, at least one) lie within
+/// `max(MIN_DEPTH_GAP, RELATIVE_DEPTH_GAP * m)` (10 cm, or 5 % of the distance). An
+/// empty depth interval of that width stops it, and so does a sparse one: the flying
+/// pixels a sensor strews along a depth edge, between an object and the wall, do not
+/// bridge them (the run may stop up to 1 % of the pixels short of the object's far or
+/// near end). An object's own surfaces are continuous and dense in depth,
 /// however deep it is (a desk top seen from its front edge keeps its far side), while a
 /// mask that bleeds onto the wall behind the object, or onto a chair in front of it,
 /// meets a depth discontinuity there and loses those pixels, as long as the object
@@ -356,12 +364,22 @@ pub fn mask_points_strided(
     depths.sort_unstable_by(f64::total_cmp);
     let mid = depths.len() / 2;
     let gap = MIN_DEPTH_GAP.max(RELATIVE_DEPTH_GAP * depths[mid]);
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        clippy::cast_precision_loss,
+        reason = "a pixel count"
+    )]
+    let dense = ((SPARSE_SHARE * depths.len() as f64).ceil() as usize).max(1);
+    // Step outward while the next `dense` depths lie within `gap`: a continuous surface
+    // is dense in depth, the flying pixels strewn along a depth edge are not.
     let mut lo = mid;
-    while lo > 0 && depths[lo] - depths[lo - 1] <= gap {
+    while lo > 0 && depths[lo] - depths[lo.saturating_sub(dense)] <= gap {
         lo -= 1;
     }
     let mut hi = mid;
-    while hi + 1 < depths.len() && depths[hi + 1] - depths[hi] <= gap {
+    let last = depths.len() - 1;
+    while hi < last && depths[(hi + dense).min(last)] - depths[hi] <= gap {
         hi += 1;
     }
     let (near, far) = (depths[lo], depths[hi]);
@@ -531,5 +549,24 @@ mod tests {
         let pts = mask_points(&depth, &k(), &id, &vec![true; n]).unwrap();
         assert_eq!(pts.len(), 55);
         assert!(pts.iter().all(|p| p.z > 0.99 && p.z < 1.71));
+    }
+
+    #[test]
+    fn flying_pixels_do_not_bridge_an_object_to_the_wall() {
+        // 2,000 pixels on an object at 1.00..1.05 m, 40 flying pixels every 5 cm from
+        // 1.10 to 3.05 m (each within the 10 cm gap of the next), 500 on the wall at
+        // 3.1 m. A run of 26 pixels (1 %) spans 1.3 m of flying pixels: they are cut,
+        // with the object's farthest 1 % (the run looks past them).
+        let mut d: Vec<f32> = (0..2000)
+            .map(|i| 1.0 + 0.05 * (i as f32) / 2000.0)
+            .collect();
+        d.extend((0..40).map(|i| 1.1 + 0.05 * i as f32));
+        d.extend([3.1_f32; 500]);
+        let n = d.len();
+        let depth = DepthView::new(n, 1, &d).unwrap();
+        let id = Isometry3::identity();
+        let pts = mask_points(&depth, &k(), &id, &vec![true; n]).unwrap();
+        assert!((1974..=2000).contains(&pts.len()), "{}", pts.len());
+        assert!(pts.iter().all(|p| p.z < 1.06));
     }
 }

@@ -57,8 +57,8 @@ pub mod render;
 mod voxel;
 
 pub use backproject::{
-    DepthView, Intrinsics, MIN_DEPTH_GAP, RELATIVE_DEPTH_GAP, back_project, mask_points,
-    mask_points_strided,
+    DepthView, Intrinsics, MIN_DEPTH_GAP, RELATIVE_DEPTH_GAP, SPARSE_SHARE, back_project,
+    mask_points, mask_points_strided,
 };
 pub use environment::EnvironmentMap;
 pub use error::{PerceptionError, Result};
