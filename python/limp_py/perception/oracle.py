@@ -34,7 +34,7 @@ def camera_intrinsics(width: int, height: int, fov_x_deg: float = 70.0) -> np.nd
     return np.array([[f, 0.0, (width - 1) / 2], [0.0, f, (height - 1) / 2], [0.0, 0.0, 1.0]])
 
 
-def look_at(eye: Sequence[float], target: Sequence[float]) -> np.ndarray:
+def look_at(eye: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray) -> np.ndarray:
     """``T_map_camera`` of an optical camera at ``eye`` looking at ``target`` (map z up,
     image y down)."""
     return np.asarray(_native.perception_look_at(list(map(float, eye)), list(map(float, target))))

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -69,7 +69,9 @@ def queries_from_formula(formula: Formula | str) -> list[str]:
     return out
 
 
-def queries_from_instruction(instruction: str, *, translator: str = "offline") -> list[str]:
+def queries_from_instruction(
+    instruction: str, *, translator: Literal["offline", "llm"] = "offline"
+) -> list[str]:
     """The referent phrases of the instruction, through the translator (offline by
     default), as the seed's pipeline queries its detector."""
     return queries_from_formula(_native.translate(instruction, translator=translator))
@@ -275,7 +277,7 @@ class _View:
             frame_id=frame.frame_id,
             depth=np.ascontiguousarray(frame.depth[::_SEEN_STRIDE, ::_SEEN_STRIDE]),
             K=frame.K,
-            T_camera_map=np.linalg.inv(frame.T_map_camera),
+            T_camera_map=np.linalg.inv(frame.T_map_camera).astype(np.float64),
         )
 
     def sees(self, points: npt.NDArray[np.float64]) -> bool:
