@@ -98,11 +98,6 @@ pub enum ParseErrorKind {
         /// The character.
         ch: char,
     },
-    /// A token that names an operator CRD-LTL does not have (`^`, `xor`).
-    UnsupportedOperator {
-        /// The operator as written.
-        operator: String,
-    },
     /// A word that starts with a digit (propositions cannot, except the constants `0`, `1`).
     LeadingDigit {
         /// The word as written.
@@ -165,12 +160,6 @@ impl fmt::Display for ParseErrorKind {
             }
             ParseErrorKind::UnexpectedCharacter { ch } => {
                 write!(f, "unexpected character `{}`", ch.escape_debug())
-            }
-            ParseErrorKind::UnsupportedOperator { operator } => {
-                write!(
-                    f,
-                    "unsupported operator `{operator}` (CRD-LTL has ! & | -> <-> X F G U R W M)"
-                )
             }
             ParseErrorKind::LeadingDigit { word } => {
                 write!(

@@ -8,21 +8,29 @@
 //! name      := [A-Za-z0-9_]+            skill := near | pick | release
 //! ```
 //! Precedence and associativity follow Spot's `parsetl.yy`, loosest first:
-//! `->` `<->` (right-assoc, one level), `|` (left), `&` (left), `U` `R` `W` `M`
-//! (right-assoc, one level), then every prefix operator `! X F G` binds tightest. So
-//! `F a U b` is `(F a) U b`, `a U b U c` is `a U (b U c)`, `a -> b <-> c` is
-//! `a -> (b <-> c)`, and `a | b & c` is `a | (b & c)`.
+//! `->` `<->` (right-assoc, one level), `|` (left), `xor` (left), `&` (left), `U` `R`
+//! `W` `M` (right-assoc, one level), then every prefix operator `! X F G` binds
+//! tightest. So `F a U b` is `(F a) U b`, `a U b U c` is `a U (b U c)`, `a -> b <-> c`
+//! is `a -> (b <-> c)`, `a | b & c` is `a | (b & c)` and `a | b xor c & d` is
+//! `a | (b xor (c & d))`.
+//!
+//! Exclusive or (`xor`, `^`, `⊕`) has no node of its own: `a xor b` is read as
+//! `!(a <-> b)`, the formula it abbreviates, so the printer writes it that way.
 //!
 //! Alternative spellings accepted (Spot's, where cheap): `&&` `/\` `∧` for `&`; `||` `\/`
 //! `∨` for `|`; `~` `¬` for `!`; `=>` `→` for `->`; `<=>` `↔` for `<->`; `V` for `R`;
 //! `[]` `□` for `G`; `<>` `◇` for `F`; `○` for `X`; `1` `0` and any capitalisation of
-//! `true` `false` for the constants. Whitespace is allowed between any two tokens.
+//! `true` `false` for the constants. Whitespace is allowed between any two tokens. So
+//! every LTL formula Spot prints (`ltlcross`'s `%f`, `randltl`, `ltlfilt`, fully
+//! parenthesised or not) parses, as long as its atoms are names of `[A-Za-z0-9_]` or
+//! double-quoted; Spot also allows `.` in bare names (`a.b`), limp only quoted (`"a.b"`).
 //!
 //! Propositions follow Spot's naming rule: a word that starts with `F`, `G` or `X`
 //! (not followed by a digit) is that operator applied to the rest, so `GFa` is `G F a`
 //! and Listing 4's `FD` is `F D`; `X0` is a proposition. Any other name can be written
 //! in double quotes (`"GFa"`, with `\"` and `\\` escapes). Referent and skill names live
-//! inside brackets and are never split. `^` (xor) is rejected: CRD-LTL has no xor.
+//! inside brackets and are never split. `xor` is the operator, never a proposition
+//! (`"xor"` is one).
 //!
 //! The lexer works on bytes and slices of the source; the only allocations are the
 //! names stored in the resulting atoms (and error messages).
@@ -88,6 +96,8 @@ enum Tok {
     Const(bool),
     Unary(UnaryOp),
     Binary(BinaryOp),
+    /// Exclusive or, read as the negated equivalence.
+    Xor,
     LParen,
     RParen,
     /// A stray `]` (never valid at formula level; lexed so errors can name it).
@@ -207,12 +217,7 @@ impl<'s> Parser<'s> {
                 _ => Err(self.unexpected_char(start)),
             },
             b'[' if next == Some(b']') => token(Tok::Unary(UnaryOp::Globally), 2),
-            b'^' => Err(ParseError::new(
-                ParseErrorKind::UnsupportedOperator {
-                    operator: "^".to_owned(),
-                },
-                start..start + 1,
-            )),
+            b'^' => token(Tok::Xor, 1),
             b'"' => self.lex_quoted(start),
             b'0'..=b'9' => {
                 let end = self.word_end(start);
@@ -240,6 +245,7 @@ impl<'s> Parser<'s> {
                     '□' => Tok::Unary(UnaryOp::Globally),
                     '◇' => Tok::Unary(UnaryOp::Finally),
                     '○' => Tok::Unary(UnaryOp::Next),
+                    '⊕' => Tok::Xor,
                     _ => return Err(self.unexpected_char(start)),
                 };
                 token(tok, c.len_utf8())
@@ -265,6 +271,9 @@ impl<'s> Parser<'s> {
         }
         if word.eq_ignore_ascii_case("false") {
             return tok(Tok::Const(false), end);
+        }
+        if word == "xor" {
+            return tok(Tok::Xor, end);
         }
         let bytes = word.as_bytes();
         let prefix_op = match bytes[0] {
@@ -373,28 +382,30 @@ impl<'s> Parser<'s> {
         let (mut lhs, mut depth) = self.unary()?;
         loop {
             let token = self.peek()?;
-            let Tok::Binary(op) = token.tok else { break };
-            let level = op.precedence();
+            let Some((level, right_associative)) = binding(token.tok) else {
+                break;
+            };
             if level < min_level {
                 break;
             }
             self.bump();
-            let next_min = if op.is_right_associative() {
-                level
-            } else {
-                level + 1
-            };
+            let next_min = if right_associative { level } else { level + 1 };
             self.enter(token.start)?;
             let (rhs, rhs_depth) = self.expr(next_min)?;
             self.leave();
-            depth = 1 + depth.max(rhs_depth);
+            // `a xor b` is two nodes deep: `!(a <-> b)`.
+            let own = if token.tok == Tok::Xor { 2 } else { 1 };
+            depth = own + depth.max(rhs_depth);
             if depth > MAX_DEPTH {
                 return Err(ParseError::new(
                     ParseErrorKind::TooDeep { limit: MAX_DEPTH },
                     token.start..token.end,
                 ));
             }
-            lhs = Formula::binary(op, lhs, rhs);
+            lhs = match token.tok {
+                Tok::Binary(op) => Formula::binary(op, lhs, rhs),
+                _ => Formula::not(Formula::binary(BinaryOp::Equiv, lhs, rhs)),
+            };
         }
         Ok((lhs, depth))
     }
@@ -438,7 +449,7 @@ impl<'s> Parser<'s> {
                 Ok((Formula::Bool(b), 1))
             }
             Tok::Ident | Tok::Quoted => Ok((Formula::Atom(self.atom(token)?), 1)),
-            Tok::Binary(_) | Tok::RParen | Tok::RBracket | Tok::End => {
+            Tok::Binary(_) | Tok::Xor | Tok::RParen | Tok::RBracket | Tok::End => {
                 Err(self.unexpected(token, "a formula"))
             }
         }
@@ -616,6 +627,20 @@ impl<'s> Parser<'s> {
             },
             start..end,
         )
+    }
+}
+
+/// The parser's binding of a binary token: its level (higher binds tighter) and whether
+/// it is right-associative. The levels are [`BinaryOp::precedence`]'s, spread out so that
+/// `xor` sits between `|` and `&` as in Spot.
+fn binding(tok: Tok) -> Option<(u8, bool)> {
+    match tok {
+        Tok::Binary(op) => {
+            let level = op.precedence();
+            Some((2 * level, op.is_right_associative()))
+        }
+        Tok::Xor => Some((2 * BinaryOp::Or.precedence() + 1, false)),
+        _ => None,
     }
 }
 

@@ -12,7 +12,7 @@
 //! - Atoms: `near[chair::isbetween(sofa, bag)]`, `release[brown_bag, sink]` (", "
 //!   between arguments). A proposition is written bare when the parser would read it
 //!   back as the same proposition (`coffee_shop`, `X0`), and double-quoted otherwise
-//!   (`"GFa"`, `"true"`, `"U"`), with `"` and `\` escaped.
+//!   (`"GFa"`, `"true"`, `"U"`, `"xor"`), with `"` and `\` escaped.
 //!
 //! Referent names are printed as stored; only names made of `[A-Za-z0-9_]` round-trip.
 
@@ -168,7 +168,7 @@ pub fn is_bare_proposition(name: &str) -> bool {
     if matches!(first, b'F' | b'G' | b'X') && (bytes.len() == 1 || !bytes[1].is_ascii_digit()) {
         return false;
     }
-    !(matches!(name, "U" | "R" | "V" | "W" | "M")
+    !(matches!(name, "U" | "R" | "V" | "W" | "M" | "xor")
         || name.eq_ignore_ascii_case("true")
         || name.eq_ignore_ascii_case("false"))
 }

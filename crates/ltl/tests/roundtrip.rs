@@ -42,7 +42,7 @@ proptest! {
     fn parser_never_panics_on_token_soup(tokens in proptest::collection::vec(proptest::sample::select(vec![
         "(", ")", "[", "]", "!", "&", "|", "->", "<->", "<", "-", "=", "X", "F", "G", "U", "R", "W", "M",
         "near", "pick", "release", "[]", "<>", "::", ":", ",", "isbetween", "isleftof", "a", "b_2", " ",
-        "true", "0", "1", "\"", "\\", "Fa", "X0", "∧", "→", "é", "^", "~", "12",
+        "true", "0", "1", "\"", "\\", "Fa", "X0", "∧", "→", "é", "^", "~", "12", "xor", "⊕",
     ]), 0..24)) {
         let text: String = tokens.concat();
         match parse(&text) {
