@@ -171,13 +171,15 @@ class _OwlDetector:
 
     def __init__(
         self,
-        model: str | os.PathLike[str],
+        model: str | os.PathLike[str] | None = None,
         *,
-        threshold: float,
-        device: str,
-        nms_iou: float | None,
-        allow_download: bool,
+        threshold: float = 0.1,
+        device: str = "cpu",
+        nms_iou: float | None = 0.5,
+        allow_download: bool = False,
     ) -> None:
+        """``model``: a local folder or a hub id (default :attr:`DEFAULT_MODEL`)."""
+        model = self.DEFAULT_MODEL if model is None else model
         if not 0.0 <= threshold <= 1.0:
             raise ValueError(f"threshold must be in [0, 1], got {threshold}")
         if nms_iou is not None and not 0.0 < nms_iou <= 1.0:
@@ -270,20 +272,6 @@ class OwlViTDetector(_OwlDetector):
     _processor_cls = "OwlViTProcessor"
     DEFAULT_MODEL = "google/owlvit-base-patch32"
 
-    def __init__(
-        self,
-        model: str | os.PathLike[str] = DEFAULT_MODEL,
-        *,
-        threshold: float = 0.1,
-        device: str = "cpu",
-        nms_iou: float | None = 0.5,
-        allow_download: bool = False,
-    ) -> None:
-        super().__init__(
-            model, threshold=threshold, device=device, nms_iou=nms_iou,
-            allow_download=allow_download,
-        )
-
 
 class Owlv2Detector(_OwlDetector):
     """OWLv2 (``Owlv2ForObjectDetection``) as a :class:`Detector`; the arguments are
@@ -295,20 +283,6 @@ class Owlv2Detector(_OwlDetector):
     _model_cls = "Owlv2ForObjectDetection"
     _processor_cls = "Owlv2Processor"
     DEFAULT_MODEL = "google/owlv2-base-patch16-ensemble"
-
-    def __init__(
-        self,
-        model: str | os.PathLike[str] = DEFAULT_MODEL,
-        *,
-        threshold: float = 0.1,
-        device: str = "cpu",
-        nms_iou: float | None = 0.5,
-        allow_download: bool = False,
-    ) -> None:
-        super().__init__(
-            model, threshold=threshold, device=device, nms_iou=nms_iou,
-            allow_download=allow_download,
-        )
 
 
 class SamSegmenter:
