@@ -41,9 +41,13 @@ ATOM_COUNTS = [2, 3, 4]
 
 
 def run(cmd: list[str], stdin: str | None = None) -> str:
-    """Runs a command, returns its stdout; raises with its stderr on failure."""
+    """Runs a command, returns its stdout; raises with its stderr on failure.
+
+    autfilt and ltlfilt exit 1 when no automaton or formula matches, which is an answer.
+    """
     proc = subprocess.run(cmd, input=stdin, capture_output=True, text=True, check=False)
-    if proc.returncode not in (0, 1):  # autfilt/ltlfilt exit 1 when nothing matches
+    filters = ("autfilt", "ltlfilt")
+    if proc.returncode != 0 and not (proc.returncode == 1 and Path(cmd[0]).name in filters):
         raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}: {proc.stderr.strip()}")
     return proc.stdout
 
