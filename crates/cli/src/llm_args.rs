@@ -16,6 +16,7 @@ use limp_translate::dialog;
 use limp_translate::llm::{LlmConfig, LlmError, LlmTranslation};
 
 use crate::exit::Status;
+use crate::ranges::{MAX_LLM_TIMEOUT, positive_up_to};
 
 /// How to reach the LLM (flags win over the environment).
 #[derive(Debug, Clone, clap::Args)]
@@ -29,8 +30,9 @@ pub struct LlmArgs {
     /// LLM samples per stage; the most frequent valid answer wins.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
     pub samples: u32,
-    /// Seconds to wait for one LLM answer.
-    #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
+    /// Seconds to wait for one LLM answer (more than 0, at most 3600).
+    #[arg(long, default_value_t = 60.0, value_name = "SECONDS",
+          value_parser = positive_up_to(MAX_LLM_TIMEOUT))]
     pub llm_timeout: f64,
 }
 
@@ -72,11 +74,6 @@ pub fn config(args: &LlmArgs) -> anyhow::Result<LlmConfig> {
     let mut config =
         limp_pipeline::llm_config_from_env(args.llm_base_url.clone(), args.llm_model.clone())?;
     config.samples = args.samples as usize;
-    anyhow::ensure!(
-        args.llm_timeout.is_finite() && args.llm_timeout > 0.0,
-        "--llm-timeout must be a positive number of seconds, got {}",
-        args.llm_timeout
-    );
     config.timeout = Duration::from_secs_f64(args.llm_timeout);
     Ok(config)
 }

@@ -16,6 +16,7 @@ mod diagnostics;
 mod exit;
 mod grounding_args;
 mod llm_args;
+mod ranges;
 mod svg;
 
 use clap::{Parser, Subcommand};

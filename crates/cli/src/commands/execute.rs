@@ -21,6 +21,7 @@ use nalgebra::{Point2, Point3};
 
 use crate::exit::Status;
 use crate::grounding_args::GroundingArgs;
+use crate::ranges::{MAX_FMT_SAMPLES, positive_up_to};
 
 /// Arguments of `limp execute`.
 #[derive(Debug, clap::Args)]
@@ -47,8 +48,9 @@ pub struct Args {
     /// they move and the run's events, for Foxglove (`docs/scene-mcap.md`).
     #[arg(long)]
     mcap_out: Option<PathBuf>,
-    /// FMT* samples per navigation subgoal when replanning.
-    #[arg(long, default_value_t = Options::default().fmt_samples)]
+    /// FMT* samples per navigation subgoal when replanning (1 to 100000).
+    #[arg(long, default_value_t = Options::default().fmt_samples,
+          value_parser = positive_up_to(MAX_FMT_SAMPLES))]
     fmt_samples: usize,
     /// The frame and thresholds, as when the plan was made.
     #[command(flatten)]

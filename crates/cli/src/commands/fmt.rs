@@ -8,9 +8,14 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use limp_bench::checkers::{DiscBoxes, VoxelEdt};
 use limp_bench::{Collision, Problem, RunOptions};
-use limp_fmt_star::{SmoothingConfig, ValidityChecker, check_motion_discrete, shortcut, smooth};
+use limp_fmt_star::{
+    SmoothingConfig, ValidityChecker, check_motion_discrete, nearest_k, shortcut, smooth,
+};
 
 use crate::exit::Status;
+use crate::ranges::{
+    MAX_BENCH_SAMPLES, MAX_NEIGHBOUR_ENTRIES, MAX_RADIUS_MULTIPLIER, MAX_TIME_LIMIT, positive_up_to,
+};
 
 /// Arguments of `limp fmt`.
 #[derive(Debug, clap::Args)]
@@ -18,8 +23,8 @@ pub struct Args {
     /// The problem file (JSON, format `fmt-bench-problem/1`).
     #[arg(long)]
     pub problem: PathBuf,
-    /// Number of samples n.
-    #[arg(long, default_value_t = 1000)]
+    /// Number of samples n (1 to 1000000).
+    #[arg(long, default_value_t = 1000, value_parser = positive_up_to(MAX_BENCH_SAMPLES))]
     pub samples: usize,
     /// Sampler seed (equal seeds give equal plans).
     #[arg(long, default_value_t = 0)]
@@ -36,11 +41,11 @@ pub struct Args {
     /// Do not cache failed motion checks.
     #[arg(long)]
     pub no_cache: bool,
-    /// Radius multiplier η.
-    #[arg(long, default_value_t = 1.1)]
+    /// Radius multiplier η (more than 0, at most 10).
+    #[arg(long, default_value_t = 1.1, value_parser = positive_up_to(MAX_RADIUS_MULTIPLIER))]
     pub radius_multiplier: f64,
-    /// Stop after this many seconds (outcome `timeout`).
-    #[arg(long)]
+    /// Stop after this many seconds (outcome `timeout`; more than 0, at most 86400).
+    #[arg(long, value_parser = positive_up_to(MAX_TIME_LIMIT))]
     pub time_limit: Option<f64>,
     /// Include the path waypoints in the JSON output.
     #[arg(long)]
@@ -122,17 +127,30 @@ fn peak_rss_kib() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
+/// Refuses a k-nearest run whose neighbour lists (n · k entries) would exceed
+/// [`MAX_NEIGHBOUR_ENTRIES`]: k grows as (2η)^d, so a large η in many dimensions does.
+fn check_neighbourhoods(dim: usize, samples: usize, radius_multiplier: f64) -> anyhow::Result<()> {
+    let k = nearest_k(dim, samples, radius_multiplier);
+    let entries = samples.saturating_mul(k);
+    anyhow::ensure!(
+        entries <= MAX_NEIGHBOUR_ENTRIES,
+        "--samples {samples} with --radius-multiplier {radius_multiplier} in {dim} dimensions \
+         keeps {k} neighbours per sample, {entries} in all (at most {MAX_NEIGHBOUR_ENTRIES}); \
+         lower either flag, or use --radius"
+    );
+    Ok(())
+}
+
 /// Runs `limp fmt`.
 pub fn run(args: Args) -> anyhow::Result<Status> {
     let shown = args.problem.display();
     let text = std::fs::read_to_string(&args.problem)
         .with_context(|| format!("reading problem {shown}"))?;
     let problem = Problem::from_json(&text).with_context(|| format!("parsing problem {shown}"))?;
-    let time_limit = match args.time_limit {
-        Some(s) if s.is_finite() && s > 0.0 => Some(Duration::from_secs_f64(s)),
-        Some(s) => anyhow::bail!("--time-limit must be a positive number of seconds, got {s}"),
-        None => None,
-    };
+    let time_limit = args.time_limit.map(Duration::from_secs_f64);
+    if !args.radius {
+        check_neighbourhoods(problem.dim, args.samples, args.radius_multiplier)?;
+    }
     let opts = RunOptions {
         samples: args.samples,
         seed: args.seed,

@@ -16,6 +16,7 @@ use crate::diagnostics::render_parse_error;
 use crate::exit::Status;
 use crate::grounding_args::GroundingArgs;
 use crate::llm_args::{self, DialogArgs, LlmArgs, PlannerKind};
+use crate::ranges::{MAX_FMT_SAMPLES, MAX_NEAR, positive_up_to};
 
 /// Which translator turns the instruction into CRD-LTL.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -55,11 +56,14 @@ pub struct Args {
     /// the path, for Foxglove (`docs/scene-mcap.md`).
     #[arg(long)]
     mcap_out: Option<PathBuf>,
-    /// θ: `near[x]` holds within this many metres of x, in the plane.
-    #[arg(long, default_value_t = Options::default().near)]
+    /// θ: `near[x]` holds within this many metres of x, in the plane (more than 0, at
+    /// most 1000).
+    #[arg(long, default_value_t = Options::default().near,
+          value_parser = positive_up_to(MAX_NEAR))]
     near: f64,
-    /// FMT* samples per navigation subgoal (doubled on failure, up to 8x).
-    #[arg(long, default_value_t = Options::default().fmt_samples)]
+    /// FMT* samples per navigation subgoal (doubled on failure, up to 8x; 1 to 100000).
+    #[arg(long, default_value_t = Options::default().fmt_samples,
+          value_parser = positive_up_to(MAX_FMT_SAMPLES))]
     fmt_samples: usize,
     /// Seed of FMT*'s sampler.
     #[arg(long, default_value_t = Options::default().seed)]
