@@ -31,6 +31,7 @@ pub mod run_mcap;
 pub mod scene;
 pub mod scene_mcap;
 pub mod spec;
+pub mod text;
 pub mod urdf;
 
 pub use atomic::write_atomic;

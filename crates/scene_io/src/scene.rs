@@ -380,12 +380,14 @@ impl Scene {
                         ),
                     )]));
                 }
-                let mut v = VoxelMap::new(b.min, b.max, r).map_err(|e| map_error(h, e))?;
+                let mut v = VoxelMap::new(b.min, b.max, r)
+                    .map_err(|e| map_error(&format!("{h}bounds"), e))?;
                 fill(&mut v)?;
                 v
             }
             Geometry::Boxes => {
-                let mut v = VoxelMap::new(b.min, b.max, r).map_err(|e| map_error(h, e))?;
+                let mut v = VoxelMap::new(b.min, b.max, r)
+                    .map_err(|e| map_error(&format!("{h}bounds"), e))?;
                 for o in &draft.obstacles {
                     v.fill_box(&o.aabb.min, &o.aabb.max);
                 }
@@ -741,10 +743,7 @@ fn draft_from_spec(spec: &SceneSpec, footprint: Option<Footprint>) -> Draft {
 }
 
 fn map_error(field: &str, e: limp_tpsm::Error) -> Error {
-    Error::invalid(vec![FieldError::new(
-        field.trim_end_matches(": ").to_owned(),
-        e.to_string(),
-    )])
+    Error::invalid(vec![FieldError::new(field, e.to_string())])
 }
 
 fn fmt3(v: &[f64]) -> String {
@@ -1110,6 +1109,18 @@ mod tests {
                 .replace("\"resolution\": 0.05", "\"resolution\": 0.005"),
         );
         assert!(msg.contains("exceeds the limit"), "{msg}");
+        assert!(msg.starts_with("invalid scene: bounds: grid of"), "{msg}");
+    }
+
+    #[test]
+    fn long_ids_are_quoted_cut() {
+        let long = "s".repeat(1_000_000);
+        let msg = errors(&BASE.replace("\"sofa_1\"", &format!("\"{long}\"")));
+        assert!(msg.len() < 300, "{} bytes", msg.len());
+        assert!(
+            msg.contains("(1000000 bytes)`): longer than 256 bytes"),
+            "{msg}"
+        );
     }
 
     #[test]

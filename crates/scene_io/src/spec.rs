@@ -177,6 +177,12 @@ impl SceneSpec {
     /// # Errors
     /// [`Error::SpecSyntax`].
     pub fn from_json(text: &str) -> Result<Self> {
+        let text = crate::text::refuse_bom(text).map_err(|bom| Error::SpecSyntax {
+            field: ".".to_owned(),
+            line: 1,
+            column: 1,
+            message: bom.to_string(),
+        })?;
         let de = &mut serde_json::Deserializer::from_str(text);
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
@@ -315,6 +321,13 @@ mod tests {
         let text = OFFICE_EXAMPLE.replace("\"label\": \"mug\",", "");
         let msg = SceneSpec::from_json(&text).unwrap_err().to_string();
         assert!(msg.contains("objects[1]") && msg.contains("label"), "{msg}");
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_named() {
+        let text = format!("\u{feff}{OFFICE_EXAMPLE}");
+        let msg = SceneSpec::from_json(&text).unwrap_err().to_string();
+        assert!(msg.contains("starts with a UTF-8 byte-order mark"), "{msg}");
     }
 
     #[test]
