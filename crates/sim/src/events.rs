@@ -181,6 +181,13 @@ impl Events {
     /// # Errors
     /// As [`Events::read`], less the I/O.
     pub fn parse(text: &str, file: &str, scene: &Scene) -> Result<Self> {
+        let text = limp_scene_io::text::refuse_bom(text).map_err(|bom| Error::Parse {
+            file: file.to_string(),
+            line: 1,
+            column: 1,
+            field: ".".to_owned(),
+            message: bom.to_string(),
+        })?;
         let de = &mut serde_json::Deserializer::from_str(text);
         let spec: FileSpec = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = e.path().to_string();

@@ -275,6 +275,15 @@ fn bad_events_files_name_the_field() {
 }
 
 #[test]
+fn a_byte_order_mark_is_named() {
+    let scene = scene("home");
+    let text = "\u{feff}{\"format\": \"limp-sim-events/1\", \"events\": []}";
+    let msg = err(&scene, text);
+    assert!(msg.starts_with("ev.json:1:1"), "{msg}");
+    assert!(msg.contains("starts with a UTF-8 byte-order mark"), "{msg}");
+}
+
+#[test]
 fn bad_config_is_refused() {
     let scene = scene("home");
     let cfg = SimConfig {

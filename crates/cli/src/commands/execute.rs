@@ -14,7 +14,7 @@ use anyhow::Context;
 use limp_execute::{
     Event, Execution, Executor, Fault, Observation, Outcome, Pose2, Progress, SkillResult,
 };
-use limp_pipeline::{Options, Plan};
+use limp_pipeline::Options;
 use limp_scene_io::{ObjectSnapshot, RunLayers, RunPose, Scene};
 use limp_sim::{Events, Sim, SimConfig};
 use nalgebra::{Point2, Point3};
@@ -62,10 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     let mut options = args.grounding.options()?;
     options.seed = args.seed;
     options.fmt_samples = args.fmt_samples;
-    let text = std::fs::read_to_string(&args.plan)
-        .with_context(|| format!("cannot read the plan {}", args.plan.display()))?;
-    let plan = Plan::from_json(&text)
-        .with_context(|| format!("{} is not a plan JSON", args.plan.display()))?;
+    let plan = super::read_plan(&args.plan)?;
     let scene = limp_pipeline::load_scene(&args.map)?;
     let events = match &args.events {
         Some(path) => Events::read(path, &scene)?,

@@ -146,7 +146,9 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     let shown = args.problem.display();
     let text = std::fs::read_to_string(&args.problem)
         .with_context(|| format!("reading problem {shown}"))?;
-    let problem = Problem::from_json(&text).with_context(|| format!("parsing problem {shown}"))?;
+    let parsing = || format!("parsing problem {shown}");
+    let text = limp_scene_io::text::refuse_bom(&text).with_context(parsing)?;
+    let problem = Problem::from_json(text).with_context(parsing)?;
     let time_limit = args.time_limit.map(Duration::from_secs_f64);
     if !args.radius {
         check_neighbourhoods(problem.dim, args.samples, args.radius_multiplier)?;

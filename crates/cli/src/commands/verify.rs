@@ -6,7 +6,6 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use limp_pipeline::Plan;
 
 use crate::exit::Status;
 use crate::grounding_args::GroundingArgs;
@@ -28,10 +27,7 @@ pub struct Args {
 /// Runs `limp verify`.
 pub fn run(args: Args) -> anyhow::Result<Status> {
     let options = args.grounding.options()?;
-    let text = std::fs::read_to_string(&args.plan)
-        .with_context(|| format!("cannot read the plan {}", args.plan.display()))?;
-    let plan = Plan::from_json(&text)
-        .with_context(|| format!("{} is not a plan JSON", args.plan.display()))?;
+    let plan = super::read_plan(&args.plan)?;
     let scene = limp_pipeline::load_scene(&args.map)?;
     let verdict = limp_pipeline::verify(&plan, &scene, &options)
         .with_context(|| format!("cannot verify {}", args.plan.display()))?;
