@@ -91,3 +91,20 @@ fn a_grid_too_large_names_the_bounds() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("invalid scene: bounds: grid of"), "{err}");
 }
+
+#[test]
+fn huge_numbers_are_printed_compactly() {
+    let home = fixture("home.json");
+    let (code, out, err) = limp_text(&[
+        "ground",
+        "--map",
+        home.to_str().unwrap(),
+        "chair::isleftof(fridge)",
+        "--comparator-threshold",
+        "isleftof=1e300",
+    ]);
+    assert_eq!(code, 1, "{out}{err}");
+    let text = format!("{out}{err}");
+    assert!(text.contains("needs > 1.00e300 m"), "{text}");
+    assert!(!text.contains("00000000000"), "{text}");
+}

@@ -9,6 +9,7 @@ use limp_ltl::Comparator;
 
 use crate::comparators::{Detail, FootprintTest, Measurement, NextToBasis};
 use crate::label::LabelMatch;
+use crate::number::compact;
 
 /// The explanation of one resolution: one [`Node`] per distinct sub-descriptor (shared
 /// sub-descriptors appear once), the root being the descriptor that was resolved.
@@ -139,6 +140,7 @@ impl fmt::Display for Evaluation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}({}): ", self.comparator.name(), self.args.join(", "))?;
         let m = &self.measurement;
+        let m2 = |v: f64| compact(v).places(2);
         match m.detail {
             Detail::Axis => {
                 let axis = match self.comparator {
@@ -147,8 +149,9 @@ impl fmt::Display for Evaluation {
                 };
                 write!(
                     f,
-                    "{axis} offset {:.2} m, needs > {:.2} m",
-                    m.value, m.threshold
+                    "{axis} offset {} m, needs > {} m",
+                    m2(m.value),
+                    m2(m.threshold)
                 )
             }
             Detail::Between {
@@ -161,26 +164,34 @@ impl fmt::Display for Evaluation {
                 segment_length,
             } => write!(
                 f,
-                "{:.2} m from the {segment_length:.2} m segment (needs ≤ {:.2} m), projection at {s:.2} (needs 0..1)",
-                m.value, m.threshold
+                "{} m from the {} m segment (needs ≤ {} m), projection at {} (needs 0..1)",
+                m2(m.value),
+                m2(segment_length),
+                m2(m.threshold),
+                m2(s)
             ),
             Detail::Vertical { footprint } => {
                 write!(
                     f,
-                    "height difference {:.2} m (needs > {:.2} m), ",
-                    m.value, m.threshold
+                    "height difference {} m (needs > {} m), ",
+                    m2(m.value),
+                    m2(m.threshold)
                 )?;
                 match footprint {
                     FootprintTest::Box { outside_by, margin } => write!(
                         f,
-                        "{outside_by:.2} m outside the footprint grown by {margin:.2} m (needs 0)"
+                        "{} m outside the footprint grown by {} m (needs 0)",
+                        m2(outside_by),
+                        m2(margin)
                     ),
                     FootprintTest::Radius {
                         planar_distance,
                         limit,
                     } => write!(
                         f,
-                        "planar distance {planar_distance:.2} m (needs ≤ {limit:.2} m)"
+                        "planar distance {} m (needs ≤ {} m)",
+                        m2(planar_distance),
+                        m2(limit)
                     ),
                 }
             }
@@ -190,7 +201,7 @@ impl fmt::Display for Evaluation {
                     NextToBasis::PointToBox => "centre-to-box distance",
                     NextToBasis::CenterDistance => "centre distance",
                 };
-                write!(f, "{what} {:.2} m, needs ≤ {:.2} m", m.value, m.threshold)
+                write!(f, "{what} {} m, needs ≤ {} m", m2(m.value), m2(m.threshold))
             }
         }
     }

@@ -33,6 +33,7 @@ pub mod explain;
 pub mod frame;
 pub mod label;
 pub mod map;
+pub mod number;
 pub mod reference;
 pub mod resolve;
 

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use limp_crd::number::compact;
 use limp_crd::{Instance, SemanticMap};
 use limp_tpsm::{NavGrid, VoxelMap};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -319,7 +320,10 @@ impl Scene {
         if !(r.is_finite() && (MIN_RESOLUTION..=MAX_RESOLUTION).contains(&r)) {
             errors.push(FieldError::new(
                 format!("{h}resolution"),
-                format!("must be between {MIN_RESOLUTION} and {MAX_RESOLUTION} m, got {r}"),
+                format!(
+                    "must be between {MIN_RESOLUTION} and {MAX_RESOLUTION} m, got {}",
+                    compact(r)
+                ),
             ));
         }
         check_robot(&mut errors, &f.robot, &draft.robot, bounds_ok.then_some(&b));
@@ -749,7 +753,10 @@ fn map_error(field: &str, e: limp_tpsm::Error) -> Error {
 fn fmt3(v: &[f64]) -> String {
     format!(
         "[{}]",
-        v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
+        v.iter()
+            .map(|x| compact(*x).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     )
 }
 
@@ -818,7 +825,7 @@ fn check_robot(errors: &mut Vec<FieldError>, field: &str, robot: &Robot, bounds:
     if !robot.yaw.is_finite() {
         errors.push(FieldError::new(
             format!("{field}.yaw"),
-            format!("must be finite, got {}", robot.yaw),
+            format!("must be finite, got {}", compact(robot.yaw)),
         ));
     }
     for (name, v) in [("radius", robot.radius), ("height", robot.height)] {
@@ -830,7 +837,7 @@ fn check_robot(errors: &mut Vec<FieldError>, field: &str, robot: &Robot, bounds:
         } else if !(v.is_finite() && v > 0.0 && v <= MAX_ROBOT_SIZE) {
             errors.push(FieldError::new(
                 format!("{field}.{name}"),
-                format!("must be in (0, {MAX_ROBOT_SIZE}] m, got {v}"),
+                format!("must be in (0, {MAX_ROBOT_SIZE}] m, got {}", compact(v)),
             ));
         }
     }
@@ -898,7 +905,7 @@ fn check_object(errors: &mut Vec<FieldError>, field: &str, o: &SceneObject, boun
         errors.push(
             FieldError::new(
                 format!("{field}.score"),
-                format!("must be in [0, 1], got {s}"),
+                format!("must be in [0, 1], got {}", compact(s)),
             )
             .with_id(id),
         );
@@ -908,7 +915,7 @@ fn check_object(errors: &mut Vec<FieldError>, field: &str, o: &SceneObject, boun
             errors.push(
                 FieldError::new(
                     format!("{field}.evidence[{k}].score"),
-                    format!("must be in [0, 1], got {}", e.score),
+                    format!("must be in [0, 1], got {}", compact(e.score)),
                 )
                 .with_id(id),
             );
@@ -1110,6 +1117,14 @@ mod tests {
         );
         assert!(msg.contains("exceeds the limit"), "{msg}");
         assert!(msg.starts_with("invalid scene: bounds: grid of"), "{msg}");
+    }
+
+    #[test]
+    fn huge_numbers_are_printed_compactly() {
+        let msg = errors(&BASE.replace("\"resolution\": 0.05", "\"resolution\": 1e300"));
+        assert!(msg.contains("got 1e300"), "{msg}");
+        let msg = errors(&BASE.replace("[12, 10, 2.5]", "[12, 10, 1e300]"));
+        assert!(msg.contains("extent [12, 10, 1e300] exceeds"), "{msg}");
     }
 
     #[test]

@@ -341,7 +341,9 @@ fn absurd_object_size_is_invalid() {
     .unwrap_err()
     .to_string();
     assert!(
-        msg.contains("/map/objects: message 0 entities[1].size (id `mug_1`): [1000000000, 1, 1] is absurdly large"),
+        msg.contains(
+            "/map/objects: message 0 entities[1].size (id `mug_1`): [1e9, 1, 1] is absurdly large"
+        ),
         "{msg}"
     );
 }
