@@ -8,9 +8,13 @@
 //!
 //! The API key lives in an [`ApiKey`], whose `Debug` is redacted and which has neither
 //! `Display` nor `Serialize`: it only ever leaves the process in the `Authorization`
-//! header.
+//! header. Every text that came from the server or names the URL (answers, error
+//! bodies, transport errors) has the key and the URL's credentials replaced by
+//! `<redacted>` before it reaches an error, and an answer is read up to
+//! [`MAX_ANSWER_BYTES`] only.
 
 use std::fmt;
+use std::io::Read;
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
@@ -38,6 +42,13 @@ impl fmt::Debug for ApiKey {
         f.write_str("ApiKey(<redacted>)")
     }
 }
+
+/// Longest answer body read from the server, bytes (8 MiB); a longer one is a
+/// [`LlmError::MalformedResponse`].
+pub const MAX_ANSWER_BYTES: usize = 8 << 20;
+
+/// What stands in for a secret in any text limp shows.
+const REDACTED: &str = "<redacted>";
 
 /// Environment variable naming the endpoint's base URL (`http://localhost:8000/v1`).
 pub const ENV_BASE_URL: &str = "LIMP_LLM_BASE_URL";
@@ -196,7 +207,45 @@ struct ChoiceMessage {
 pub struct ChatClient {
     http: reqwest::blocking::Client,
     endpoint: String,
+    /// The endpoint as errors show it: credentials redacted.
+    shown_endpoint: String,
+    /// The key and the URL's user name and password: never shown.
+    secrets: Secrets,
     config: LlmConfig,
+}
+
+/// The texts that must never be shown: the API key and the base URL's credentials.
+struct Secrets(Vec<String>);
+
+impl fmt::Debug for Secrets {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Secrets({} redacted)", self.0.len())
+    }
+}
+
+impl Secrets {
+    fn of(config: &LlmConfig) -> Self {
+        let mut secrets: Vec<String> = config
+            .api_key
+            .iter()
+            .map(|k| k.expose().to_owned())
+            .collect();
+        if let Ok(url) = reqwest::Url::parse(&config.base_url) {
+            secrets.extend(url.password().map(str::to_owned));
+            secrets.push(url.username().to_owned());
+        }
+        secrets.retain(|s| !s.is_empty());
+        // Longest first, so a secret that contains another is replaced whole.
+        secrets.sort_by_key(|s| std::cmp::Reverse(s.len()));
+        Self(secrets)
+    }
+
+    /// `text` with every secret replaced by `<redacted>`.
+    fn redact(&self, text: &str) -> String {
+        self.0.iter().fold(text.to_owned(), |text, secret| {
+            text.replace(secret, REDACTED)
+        })
+    }
 }
 
 enum Attempt {
@@ -214,23 +263,27 @@ impl ChatClient {
                 flag: "--llm-model",
             });
         }
+        let secrets = Secrets::of(config);
         let endpoint = config.endpoint();
         if !(endpoint.starts_with("http://") || endpoint.starts_with("https://")) {
             return Err(LlmError::BadBaseUrl {
-                url: config.base_url.clone(),
+                url: secrets.redact(&config.base_url),
             });
         }
+        let shown_endpoint = secrets.redact(&endpoint);
         let http = reqwest::blocking::Client::builder()
             .timeout(config.timeout)
             .connect_timeout(config.timeout)
             .build()
             .map_err(|e| LlmError::Transport {
-                url: endpoint.clone(),
-                reason: e.to_string(),
+                url: shown_endpoint.clone(),
+                reason: secrets.redact(&e.to_string()),
             })?;
         Ok(Self {
             http,
             endpoint,
+            shown_endpoint,
+            secrets,
             config: config.clone(),
         })
     }
@@ -302,21 +355,21 @@ impl ChatClient {
                 return Ok(Attempt::Retry {
                     wait: self.backoff(attempt),
                     error: LlmError::Timeout {
-                        url: self.endpoint.clone(),
+                        url: self.shown_endpoint.clone(),
                         seconds: self.config.timeout.as_secs_f64(),
                     },
                 });
             }
             Err(e) if e.is_connect() => {
                 return Err(LlmError::Unreachable {
-                    url: self.endpoint.clone(),
-                    reason: source_chain(&e),
+                    url: self.shown_endpoint.clone(),
+                    reason: self.secrets.redact(&source_chain(&e)),
                 });
             }
             Err(e) => {
                 return Err(LlmError::Transport {
-                    url: self.endpoint.clone(),
-                    reason: source_chain(&e),
+                    url: self.shown_endpoint.clone(),
+                    reason: self.secrets.redact(&source_chain(&e)),
                 });
             }
         };
@@ -328,24 +381,35 @@ impl ChatClient {
             .and_then(|v| v.trim().parse::<f64>().ok())
             .filter(|s| s.is_finite() && *s >= 0.0)
             .map(Duration::from_secs_f64);
-        let text = match response.text() {
-            Ok(text) => text,
-            Err(e) if e.is_timeout() => {
+        let mut body = Vec::new();
+        let limit = u64::try_from(MAX_ANSWER_BYTES)
+            .unwrap_or(u64::MAX)
+            .saturating_add(1);
+        match response.take(limit).read_to_end(&mut body) {
+            Ok(_) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {
                 return Ok(Attempt::Retry {
                     wait: self.backoff(attempt),
                     error: LlmError::Timeout {
-                        url: self.endpoint.clone(),
+                        url: self.shown_endpoint.clone(),
                         seconds: self.config.timeout.as_secs_f64(),
                     },
                 });
             }
             Err(e) => {
                 return Err(LlmError::Transport {
-                    url: self.endpoint.clone(),
-                    reason: source_chain(&e),
+                    url: self.shown_endpoint.clone(),
+                    reason: self.secrets.redact(&source_chain(&e)),
                 });
             }
-        };
+        }
+        let text = self.secrets.redact(&String::from_utf8_lossy(&body));
+        if body.len() > MAX_ANSWER_BYTES {
+            return Err(LlmError::MalformedResponse {
+                reason: format!("the answer is longer than {MAX_ANSWER_BYTES} bytes"),
+                excerpt: excerpt(&text),
+            });
+        }
         match status {
             200..=299 => parse_choices(&text).map(Attempt::Done),
             401 | 403 => Err(LlmError::Unauthorized {
@@ -353,7 +417,7 @@ impl ChatClient {
                 message: server_message(&text),
             }),
             404 => Err(LlmError::NotFound {
-                url: self.endpoint.clone(),
+                url: self.shown_endpoint.clone(),
                 model: self.config.model.clone(),
                 message: server_message(&text),
             }),

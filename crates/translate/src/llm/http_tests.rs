@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use crate::llm::baselines::{self, Baseline};
 use crate::llm::{
     ApiKey, ChatClient, ExampleBank, ExampleIndex, LlmConfig, LlmError, LlmTranslator,
-    VerificationType, prompts,
+    MAX_ANSWER_BYTES, VerificationType, prompts,
 };
 use server::Server;
 
@@ -344,6 +344,71 @@ fn an_unreachable_server_is_a_clear_error() {
     assert!(err.to_string().starts_with(&format!(
         "cannot reach the LLM server at http://127.0.0.1:{port}/v1/chat/completions"
     )));
+}
+
+#[test]
+fn a_key_the_server_echoes_is_redacted() {
+    let echo = format!(r#"{{"error": {{"message": "bad header Authorization: Bearer {KEY}"}}}}"#);
+    let server = Server::start(vec![server::Reply::raw(401, &echo)]);
+    let err = translator(&config(&server))
+        .translate(INSTRUCTION)
+        .unwrap_err();
+    let text = err.to_string();
+    assert!(!text.contains(KEY), "{text}");
+    assert!(text.contains("Bearer <redacted>"), "{text}");
+    // An answer that echoes it is redacted before it is parsed or quoted.
+    let server = Server::start(vec![
+        server::Reply::raw(200, &format!("{{\"id\": \"{KEY}\""));
+        4
+    ]);
+    let text = translator(&config(&server))
+        .translate(INSTRUCTION)
+        .unwrap_err()
+        .to_string();
+    assert!(!text.contains(KEY) && text.contains("<redacted>"), "{text}");
+}
+
+#[test]
+fn url_credentials_are_never_shown() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let config = LlmConfig::new(format!("http://alice:hunter2@127.0.0.1:{port}/v1"), "m");
+    let err = translator(&config).translate(INSTRUCTION).unwrap_err();
+    let text = format!("{err} {err:?}");
+    assert!(matches!(err, LlmError::Unreachable { .. }), "{text}");
+    assert!(
+        !text.contains("hunter2") && !text.contains("alice"),
+        "{text}"
+    );
+    assert!(
+        text.contains("http://<redacted>:<redacted>@127.0.0.1"),
+        "{text}"
+    );
+    let config = LlmConfig::new("ftp://alice:hunter2@example.org/v1", "m");
+    let text = ChatClient::new(&config).unwrap_err().to_string();
+    assert!(!text.contains("hunter2"), "{text}");
+}
+
+#[test]
+fn an_answer_longer_than_the_cap_is_refused() {
+    let huge = format!(
+        "{{\"choices\": [{{\"message\": {{\"content\": \"{}\"}}}}]}}",
+        "x".repeat(MAX_ANSWER_BYTES)
+    );
+    let server = Server::start(vec![server::Reply::raw(200, &huge)]);
+    let err = translator(&config(&server))
+        .translate(INSTRUCTION)
+        .unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, LlmError::MalformedResponse { .. }), "{text}");
+    assert!(
+        text.contains("the answer is longer than 8388608 bytes"),
+        "{text}"
+    );
+    assert!(text.len() < 1000, "{} bytes", text.len());
 }
 
 #[test]

@@ -32,7 +32,8 @@ mod test_server;
 mod http_tests;
 
 pub use client::{
-    ApiKey, ChatClient, ENV_API_KEY, ENV_BASE_URL, ENV_MODEL, LlmConfig, Message, Role,
+    ApiKey, ChatClient, ENV_API_KEY, ENV_BASE_URL, ENV_MODEL, LlmConfig, MAX_ANSWER_BYTES, Message,
+    Role,
 };
 pub use error::LlmError;
 pub use prompts::VerificationType;
