@@ -108,3 +108,21 @@ fn huge_numbers_are_printed_compactly() {
     assert!(text.contains("needs > 1.00e300 m"), "{text}");
     assert!(!text.contains("00000000000"), "{text}");
 }
+
+#[test]
+fn a_long_referent_is_quoted_cut() {
+    let home = fixture("home.json");
+    let name = "x".repeat(100_000);
+    let formula = format!("F near[{name}]");
+    let (code, _, err) = limp_text(&["plan", "--map", home.to_str().unwrap(), "--ltl", &formula]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.len() < 1000, "{} bytes of error", err.len());
+    assert!(
+        err.contains("cannot ground `xxxxxxxxxxxxxxxxxxxxxxxx…"),
+        "{err}"
+    );
+    assert!(err.contains("(100000 bytes)"), "{err}");
+    let (code, out, err) = limp_text(&["ground", "--map", home.to_str().unwrap(), &name]);
+    assert_eq!(code, 1, "{err}");
+    assert!(out.len() + err.len() < 1000, "{out}{err}");
+}

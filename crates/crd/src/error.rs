@@ -4,13 +4,14 @@ use std::fmt::Write as _;
 
 use crate::explain::{Explanation, Verdict};
 use crate::label::ClosestLabel;
+use crate::shown::{compact, quote};
 
 /// Everything that can go wrong in configuring comparators or resolving a descriptor.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     /// [`crate::ComparatorConfig::set`] got a name it does not know.
-    #[error("unknown comparator threshold `{name}` (known: {known})")]
+    #[error("unknown comparator threshold `{}` (known: {known})", quote(.name))]
     UnknownThreshold {
         /// The name given.
         name: String,
@@ -18,7 +19,7 @@ pub enum Error {
         known: String,
     },
     /// A threshold must be a finite, non-negative number of metres.
-    #[error("threshold `{name}` must be a finite number ≥ 0, got {value}")]
+    #[error("threshold `{}` must be a finite number ≥ 0, got {}", quote(.name), compact(*.value))]
     InvalidThreshold {
         /// The threshold's name.
         name: String,
@@ -26,7 +27,7 @@ pub enum Error {
         value: f64,
     },
     /// A `--comparator-threshold` assignment that is not `name=number`.
-    #[error("expected `name=number` (e.g. `isleftof=0.2`), got `{text}`")]
+    #[error("expected `name=number` (e.g. `isleftof=0.2`), got `{}`", quote(.text))]
     BadThresholdAssignment {
         /// The text given.
         text: String,
@@ -41,7 +42,10 @@ pub enum Error {
     },
     /// A constraint has the wrong number of arguments (hand-built descriptors only; the
     /// parser rejects these).
-    #[error("`{comparator}` takes {expected} argument(s), got {found} in `{descriptor}`")]
+    #[error(
+        "`{comparator}` takes {expected} argument(s), got {found} in `{}`",
+        quote(.descriptor)
+    )]
     Arity {
         /// The descriptor holding the constraint.
         descriptor: String,
@@ -53,14 +57,15 @@ pub enum Error {
         found: usize,
     },
     /// A referent name with no words in it.
-    #[error("referent `{descriptor}` has an empty name")]
+    #[error("referent `{}` has an empty name", quote(.descriptor))]
     EmptyName {
         /// The descriptor.
         descriptor: String,
     },
     /// No instance's label matches the noun phrase `name` (inside `descriptor`).
     #[error(
-        "no instance in the scene is labelled like `{name}`{}; closest labels: {}",
+        "no instance in the scene is labelled like `{}`{}; closest labels: {}",
+        quote(.name),
         within(descriptor, name),
         list_labels(closest)
     )]
@@ -73,7 +78,11 @@ pub enum Error {
         closest: Vec<ClosestLabel>,
     },
     /// Instances carry the labels, but the spatial constraints reject every one.
-    #[error("`{descriptor}` matches no instance: {}", rejections(explanation, *node))]
+    #[error(
+        "`{}` matches no instance: {}",
+        quote(.descriptor),
+        rejections(explanation, *node)
+    )]
     NoMatch {
         /// The innermost (sub-)descriptor that resolved to no instance although its
         /// arguments did.
@@ -91,7 +100,7 @@ fn within(descriptor: &str, name: &str) -> String {
     if descriptor == name {
         String::new()
     } else {
-        format!(" (in `{descriptor}`)")
+        format!(" (in `{}`)", quote(descriptor))
     }
 }
 

@@ -9,7 +9,7 @@ use limp_ltl::Comparator;
 
 use crate::comparators::{Detail, FootprintTest, Measurement, NextToBasis};
 use crate::label::LabelMatch;
-use crate::number::compact;
+use crate::shown::{compact, quote};
 
 /// The explanation of one resolution: one [`Node`] per distinct sub-descriptor (shared
 /// sub-descriptors appear once), the root being the descriptor that was resolved.
@@ -247,7 +247,11 @@ impl Explanation {
         shown[index] = true;
         writeln!(f, "{indent}{} → {matches}", node.descriptor)?;
         if node.candidates.is_empty() {
-            writeln!(f, "{indent}  no instance is labelled like `{}`", node.name)?;
+            writeln!(
+                f,
+                "{indent}  no instance is labelled like `{}`",
+                quote(&node.name)
+            )?;
         }
         for c in &node.candidates {
             write!(f, "{indent}  {} ({}): ", c.id, c.label)?;

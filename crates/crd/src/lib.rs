@@ -33,9 +33,9 @@ pub mod explain;
 pub mod frame;
 pub mod label;
 pub mod map;
-pub mod number;
 pub mod reference;
 pub mod resolve;
+pub mod shown;
 
 pub use comparators::{Detail, FootprintTest, Measurement, NextToBasis, Placed};
 pub use config::ComparatorConfig;

@@ -10,7 +10,7 @@ pub enum Error {
     #[error("the formula is not a task: {0}")]
     Task(#[from] limp_automaton::Error),
     /// A referent of the formula matches no instance of the scene.
-    #[error("cannot ground `{crd}`: {source}")]
+    #[error("cannot ground `{}`: {source}", limp_crd::shown::quote(.crd))]
     Grounding {
         /// The descriptor.
         crd: String,

@@ -36,7 +36,7 @@ impl fmt::Display for FieldError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.field)?;
         if let Some(id) = &self.id {
-            write!(f, " (id `{}`)", crate::text::quote(id))?;
+            write!(f, " (id `{}`)", limp_crd::shown::quote(id))?;
         }
         write!(f, ": {}", self.message)
     }

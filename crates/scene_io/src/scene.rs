@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use limp_crd::number::compact;
+use limp_crd::shown::compact;
 use limp_crd::{Instance, SemanticMap};
 use limp_tpsm::{NavGrid, VoxelMap};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
