@@ -111,6 +111,10 @@ def test_plan_errors(home: limp_py.Scene) -> None:
     assert syntax.value.source == "F near[fridge"
     with pytest.raises(limp_py.ConfigError):
         limp_py.plan(home, formula="F near[fridge]", near=-1.0)
+    # A sample count the machine could not allocate is refused by name, not an abort.
+    with pytest.raises(limp_py.ConfigError, match="`fmt_samples`: must be at most 100000") as big:
+        limp_py.plan(home, formula="F near[fridge]", fmt_samples=10**8)
+    assert big.value.field == "fmt_samples"
     with pytest.raises(ValueError, match="instruction or a formula"):
         limp_py.plan(home)
     with pytest.raises(limp_py.InfeasibleError) as infeasible:

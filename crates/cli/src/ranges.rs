@@ -6,8 +6,9 @@ use std::fmt::Display;
 use std::str::FromStr;
 
 /// Most FMT* samples per navigation subgoal (`--fmt-samples` of `plan` and `execute`);
-/// a failing subgoal grows its budget up to 8 times that.
-pub const MAX_FMT_SAMPLES: usize = 100_000;
+/// a failing subgoal grows its budget up to 8 times that. The façade's limit, which
+/// Python's `plan` and `execute` meet too.
+pub use limp_pipeline::MAX_FMT_SAMPLES;
 /// Most samples of one `limp fmt` run (`--samples`).
 pub const MAX_BENCH_SAMPLES: usize = 1_000_000;
 /// Most k-nearest neighbour entries of one `limp fmt` run (samples times k, 4 bytes

@@ -31,6 +31,7 @@ pub fn execute(
     executor: &mut dyn Executor,
     options: &Options,
 ) -> Result<Execution> {
+    options.check()?;
     limp_execute::execute(plan, scene, executor, &execute_options(scene, options))
         .map_err(Error::Execute)
 }

@@ -57,7 +57,7 @@ pub use layers::{plan_layers, step_label};
 pub use limp_execute::{Execution, Executor, Outcome};
 pub use limp_planner::{Infeasibility, Plan, PlanOutcome, StepMap, Violation};
 pub use limp_translate::llm::baselines::Baseline;
-pub use options::{FrameChoice, Options, SAMPLE_GROWTH};
+pub use options::{FrameChoice, MAX_FMT_SAMPLES, Options, SAMPLE_GROWTH};
 pub use plan::{PlanRun, plan, verify};
 pub use scene::load_scene;
 pub use translate::{

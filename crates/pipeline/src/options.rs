@@ -8,6 +8,10 @@ use limp_scene_io::Scene;
 /// try uses [`Options::fmt_samples`], doubled on failure up to this many times that.
 pub const SAMPLE_GROWTH: usize = 8;
 
+/// The largest [`Options::fmt_samples`]: its growth stays within the planner's
+/// [`limp_planner::MAX_SAMPLES`] (100,000).
+pub const MAX_FMT_SAMPLES: usize = limp_planner::MAX_SAMPLES / SAMPLE_GROWTH;
+
 /// Where "left", "in front" and "above" are read.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum FrameChoice {
@@ -86,6 +90,24 @@ impl Default for Options {
 }
 
 impl Options {
+    /// Refuses an `fmt_samples` above [`MAX_FMT_SAMPLES`] by name, before anything is
+    /// allocated for it.
+    ///
+    /// # Errors
+    /// [`crate::Error::Plan`] holding [`limp_planner::Error::Config`] for `fmt_samples`.
+    pub fn check(&self) -> crate::Result<()> {
+        if self.fmt_samples > MAX_FMT_SAMPLES {
+            return Err(crate::Error::Plan(limp_planner::Error::Config {
+                field: "fmt_samples",
+                reason: format!(
+                    "must be at most {MAX_FMT_SAMPLES} (FMT* samples per subgoal), got {}",
+                    self.fmt_samples
+                ),
+            }));
+        }
+        Ok(())
+    }
+
     /// The planner's configuration for these options.
     #[must_use]
     pub fn planner_config(&self) -> PlannerConfig {
@@ -119,6 +141,25 @@ mod tests {
         }
         let err = "robot".parse::<FrameChoice>().unwrap_err();
         assert!(err.contains("\"robot\""), "{err}");
+    }
+
+    #[test]
+    fn fmt_samples_are_checked_against_the_planners_cap() {
+        let at = Options {
+            fmt_samples: MAX_FMT_SAMPLES,
+            ..Options::default()
+        };
+        assert!(at.check().is_ok());
+        assert_eq!(at.planner_config().max_samples, limp_planner::MAX_SAMPLES);
+        let over = Options {
+            fmt_samples: MAX_FMT_SAMPLES + 1,
+            ..Options::default()
+        };
+        let err = over.check().unwrap_err();
+        assert!(
+            matches!(&err, crate::Error::Plan(limp_planner::Error::Config { field, .. }) if *field == "fmt_samples"),
+            "{err}"
+        );
     }
 
     #[test]

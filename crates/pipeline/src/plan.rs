@@ -37,6 +37,7 @@ pub fn plan(
     instruction: Option<&str>,
     options: &Options,
 ) -> Result<PlanRun> {
+    options.check()?;
     let map = scene.semantic_map();
     let grounder = grounder(scene, &map, options);
     let (outcome, maps) = limp_planner::plan_with_maps(

@@ -46,8 +46,8 @@ pub mod world;
 pub use error::{Error, Result};
 pub use plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
 pub use progressive::{
-    Environment, Infeasibility, PlanOutcome, PlannerConfig, Resume, StepMap, plan, plan_from,
-    plan_with_maps,
+    Environment, Infeasibility, MAX_SAMPLES, PlanOutcome, PlannerConfig, Resume, StepMap, plan,
+    plan_from, plan_with_maps,
 };
 pub use verify::{Violation, verify, verify_from, verify_plan};
 pub use world::{Carry, GroundedAtom, World};

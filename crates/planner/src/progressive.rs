@@ -54,6 +54,11 @@ impl<'a> Environment<'a> {
     }
 }
 
+/// The most FMT* samples one navigation subgoal may be given (`max_samples`): about
+/// 130 MB of neighbour lists, far above what a building-sized floor needs, and far below
+/// an allocation that aborts the process.
+pub const MAX_SAMPLES: usize = 800_000;
+
 /// Planner settings (documented defaults).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerConfig {
@@ -103,6 +108,15 @@ impl PlannerConfig {
         }
         if self.samples == 0 || self.max_samples < self.samples {
             return bad("samples", "need 0 < samples <= max_samples");
+        }
+        if self.max_samples > MAX_SAMPLES {
+            return bad(
+                "max_samples",
+                &format!(
+                    "at most {MAX_SAMPLES} FMT* samples per subgoal, got {}",
+                    self.max_samples
+                ),
+            );
         }
         if !(self.trace_step.is_finite() && self.trace_step > 0.0) {
             return bad("trace_step", "must be a positive number of metres");

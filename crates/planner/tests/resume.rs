@@ -81,4 +81,20 @@ fn a_resumed_plan_holds_its_object_and_plans_only_the_rest() {
                 .unwrap_err();
         assert!(matches!(err, limp_planner::Error::Config { .. }), "{err}");
     }
+    // A sample budget beyond the cap is refused before anything is allocated for it.
+    let huge = PlannerConfig {
+        max_samples: limp_planner::MAX_SAMPLES + 1,
+        ..config.clone()
+    };
+    let err = limp_planner::plan(&formula, None, scene.name(), &env, &grounder, &huge).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            limp_planner::Error::Config {
+                field: "max_samples",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }

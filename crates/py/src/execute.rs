@@ -294,6 +294,9 @@ pub fn execute(
         fmt_samples,
         ..grounding_options(py, frame, thresholds)?
     };
+    options
+        .check()
+        .map_err(|e| errors::pipeline_error(py, "", &e))?;
     let mut execute_options = limp_pipeline::execute_options(&scene.inner, &options);
     execute_options.monitor = monitor;
     let plan = &plan.inner;
