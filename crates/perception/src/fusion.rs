@@ -48,7 +48,9 @@ use nalgebra::Point3;
 
 use crate::error::{PerceptionError, Result};
 use crate::geometry::{InstanceGeometry, instance_geometry};
-use crate::label::label_similarity;
+use limp_crd::Phrase;
+
+use crate::label::{phrase, phrase_similarity};
 use crate::voxel::{Summary, VoxelGrid};
 
 /// One detection lifted to 3-D: its mask's points in the map frame.
@@ -161,9 +163,11 @@ pub struct Evidence {
 #[derive(Debug, Clone)]
 pub struct Instance {
     /// The label with the highest summed score over the evidence.
-    pub label: String,
+    label: String,
+    /// `label` as grounding reads it, for the label test of every later view.
+    phrase: Phrase,
     /// The views that went into it, in the order they were fused.
-    pub evidence: Vec<Evidence>,
+    evidence: Vec<Evidence>,
     voxels: VoxelGrid,
     summary: Summary,
 }
@@ -180,6 +184,7 @@ impl Instance {
             view.score.clamp(0.0, 1.0)
         };
         Some(Self {
+            phrase: phrase(&view.label),
             label: view.label.clone(),
             evidence: vec![Evidence {
                 frame: view.frame,
@@ -190,6 +195,19 @@ impl Instance {
             voxels,
             summary,
         })
+    }
+
+    /// The label with the highest summed score over the evidence (ties: the
+    /// alphabetically first).
+    #[must_use]
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+
+    /// The views that went into it, in the order they were fused.
+    #[must_use]
+    pub fn evidence(&self) -> &[Evidence] {
+        &self.evidence
     }
 
     /// The robust centre and extent ([`instance_geometry`]) of [`Instance::points`];
@@ -248,8 +266,11 @@ impl Instance {
                 best = Some((label, sum));
             }
         }
-        if let Some((label, _)) = best {
+        if let Some((label, _)) = best
+            && label != self.label
+        {
             self.label = label.to_owned();
+            self.phrase = phrase(&self.label);
         }
     }
 }
@@ -397,7 +418,7 @@ impl Fusion {
     /// How `a` and `b` relate when they are the same object by the rule.
     fn affinity(&self, a: &Instance, b: &Instance) -> Option<Affinity> {
         let config = &self.config;
-        if label_similarity(&a.label, &b.label) < config.label_similarity {
+        if phrase_similarity(&a.phrase, &b.phrase) < config.label_similarity {
             return None;
         }
         let m = Affinity {
@@ -498,10 +519,10 @@ mod tests {
             None
         );
         let board = &f.instances()[0];
-        assert_eq!(board.label, "whiteboard");
+        assert_eq!(board.label(), "whiteboard");
         assert_eq!(board.frames(), 2);
         assert!((board.score() - 0.7).abs() < 1e-12);
-        assert_eq!(board.evidence[1].points, 1600);
+        assert_eq!(board.evidence()[1].points, 1600);
         // 0.5 m x 0.4 m at 2 cm: 25 x 20 voxels.
         assert_eq!(board.points().len(), 500);
         let g = board.geometry();
@@ -511,8 +532,8 @@ mod tests {
         );
         let all = f.finish();
         assert_eq!(all.len(), 3);
-        assert_eq!(all[0].label, "chair");
-        assert_eq!(all[1].label, "whiteboard");
+        assert_eq!(all[0].label(), "chair");
+        assert_eq!(all[1].label(), "whiteboard");
         assert!(all[1].geometry().center.x < all[2].geometry().center.x);
     }
 
@@ -539,12 +560,12 @@ mod tests {
         );
         assert_eq!(f.instances().len(), 2);
         let sofa = &f.instances()[0];
-        assert_eq!(sofa.evidence.len(), 3);
-        let frames: Vec<&str> = sofa.evidence.iter().map(|e| e.frame.as_str()).collect();
+        assert_eq!(sofa.evidence().len(), 3);
+        let frames: Vec<&str> = sofa.evidence().iter().map(|e| e.frame.as_str()).collect();
         assert_eq!(frames, ["0", "1", "3"]);
         // "red sofa" 0.9 beats "sofa" 0.4 + 0.4.
-        assert_eq!(sofa.label, "red sofa");
-        assert_eq!(f.instances()[1].label, "lamp");
+        assert_eq!(sofa.label(), "red sofa");
+        assert_eq!(f.instances()[1].label(), "lamp");
     }
 
     #[test]
@@ -632,7 +653,7 @@ mod tests {
         f.add(view("0", "box", f64::NAN, pts));
         f.add(view("1", "box", 7.0, patch(0.0, 0.0, 0.0, 0.1)));
         let b = &f.instances()[0];
-        assert_eq!(b.evidence[0].points, 100);
+        assert_eq!(b.evidence()[0].points, 100);
         assert!((b.score() - 0.5).abs() < 1e-12);
         assert_eq!(
             f.add(view(

@@ -6,7 +6,7 @@
 
 use std::collections::BTreeSet;
 
-use limp_crd::LabelMatcher;
+use limp_crd::{LabelMatcher, Phrase};
 
 /// How alike two labels are, in `[0, 1]`.
 ///
@@ -24,11 +24,22 @@ use limp_crd::LabelMatcher;
 /// no words scores 0 against any other; two empty labels score 1.
 #[must_use]
 pub fn label_similarity(a: &str, b: &str) -> f64 {
+    phrase_similarity(&phrase(a), &phrase(b))
+}
+
+/// A label as grounding reads it.
+pub(crate) fn phrase(label: &str) -> Phrase {
+    LabelMatcher::new().phrase(label)
+}
+
+/// [`label_similarity`] of labels already read as phrases ([`phrase`]).
+pub(crate) fn phrase_similarity(pa: &Phrase, pb: &Phrase) -> f64 {
     let matcher = LabelMatcher::new();
-    let (pa, pb) = (matcher.phrase(a), matcher.phrase(b));
+    // The built-in matcher has no similarity hook, so the label texts it would pass
+    // to one are not needed.
     if pa == pb
-        || matcher.match_phrases(&pa, &pb, b).is_some()
-        || matcher.match_phrases(&pb, &pa, a).is_some()
+        || matcher.match_phrases(pa, pb, "").is_some()
+        || matcher.match_phrases(pb, pa, "").is_some()
     {
         return 1.0;
     }

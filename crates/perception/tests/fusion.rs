@@ -55,7 +55,7 @@ fn one_box_from_three_noisy_frames_is_one_instance() {
     let all = f.finish();
     assert_eq!(all.len(), 1);
     assert_eq!(all[0].frames(), 3);
-    assert_eq!(all[0].label, "cabinet");
+    assert_eq!(all[0].label(), "cabinet");
     assert!((all[0].score() - 0.8).abs() < 1e-12);
 }
 
@@ -219,7 +219,7 @@ static SCENE_VIEWS: LazyLock<Vec<View>> = LazyLock::new(|| {
 #[test]
 fn the_scene_fuses_to_four_instances() {
     let all = fuse(SCENE_VIEWS.iter().cloned());
-    let labels: Vec<&str> = all.iter().map(|i| i.label.as_str()).collect();
+    let labels: Vec<&str> = all.iter().map(|i| i.label()).collect();
     assert_eq!(labels, ["chair", "chair", "lamp", "table"]);
     assert!(
         all.iter().all(|i| i.frames() == 3),

@@ -2,6 +2,8 @@
 //! masks into instances, the environment voxel cloud, back-projection and the box
 //! renderer), with numpy arrays in and out. Python runs only the networks.
 
+use std::borrow::Cow;
+
 use limp_crd::LabelMatcher;
 use limp_perception::{
     DepthView, EnvironmentMap, Fusion, FusionConfig, Instance, Intrinsics, PerceptionError,
@@ -55,11 +57,16 @@ fn pose(t: &PyReadonlyArray2<'_, f64>) -> PyResult<Isometry3<f64>> {
     ))
 }
 
-/// The depth image's values, row-major, and its width and height.
-fn depth_values(depth: &PyReadonlyArray2<'_, f32>) -> (Vec<f32>, usize, usize) {
+/// The depth image's values, row-major (read in place when the array is C-contiguous,
+/// as `Frame.validate` makes it), and its width and height.
+fn depth_values<'a>(depth: &'a PyReadonlyArray2<'_, f32>) -> (Cow<'a, [f32]>, usize, usize) {
     let d = depth.as_array();
     let (height, width) = (d.nrows(), d.ncols());
-    (d.iter().copied().collect(), width, height)
+    let values = match depth.as_slice() {
+        Ok(flat) => Cow::Borrowed(flat),
+        Err(_) => Cow::Owned(d.iter().copied().collect()),
+    };
+    (values, width, height)
 }
 
 fn isometry_to_array(iso: &Isometry3<f64>) -> Array2<f64> {
@@ -172,7 +179,7 @@ fn instance_dict<'py>(py: Python<'py>, i: &Instance) -> PyResult<Bound<'py, PyDi
     let g = i.geometry();
     let d = PyDict::new(py);
     let centre = nalgebra::center(&g.min, &g.max);
-    d.set_item("label", &i.label)?;
+    d.set_item("label", i.label())?;
     d.set_item("score", i.score())?;
     d.set_item("center", [centre.x, centre.y, centre.z])?;
     d.set_item("median", [g.center.x, g.center.y, g.center.z])?;
@@ -186,7 +193,7 @@ fn instance_dict<'py>(py: Python<'py>, i: &Instance) -> PyResult<Bound<'py, PyDi
         points_array(points.iter().map(|p| [p.x, p.y, p.z])).into_pyarray(py),
     )?;
     let evidence = i
-        .evidence
+        .evidence()
         .iter()
         .map(|e| (e.frame.as_str(), e.label.as_str(), e.score, e.points));
     d.set_item("evidence", evidence_dicts(py, evidence)?)?;
