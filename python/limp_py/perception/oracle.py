@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -108,11 +107,6 @@ def render_frames(
     return out
 
 
-@dataclass(frozen=True)
-class _Truth:
-    instance: np.ndarray  # H x W, 0 = none, i + 1 = scene.objects[i]
-
-
 class OracleDetector:
     """Detects and segments a scene's objects from the truth (see the module doc).
 
@@ -138,22 +132,20 @@ class OracleDetector:
         self.floor = floor
         self._rng = np.random.default_rng(seed)
         self._labels = [o["label"] for o in scene.objects]
-        self._truth: dict[str, _Truth] = {}
+        self._truth: tuple[str, np.ndarray] | None = None  # the latest frame's
         self._masks: dict[Detection, np.ndarray] = {}
         self.invented: set[tuple[str, str, float]] = set()
         """``(frame id, query, score)`` of every invented detection so far."""
 
     def truth(self, frame: Frame) -> np.ndarray:
         """The frame's instance image: ``0`` background, ``i + 1`` for object ``i``."""
-        cached = self._truth.get(frame.frame_id)
-        if cached is None:
+        if self._truth is None or self._truth[0] != frame.frame_id:
             width, height = frame.size
             _, _, instance = _native.perception_render(
                 self.scene, frame.K, frame.T_map_camera, width, height, self.floor
             )
-            cached = _Truth(instance=instance)
-            self._truth = {frame.frame_id: cached}
-        return cached.instance
+            self._truth = (frame.frame_id, instance)
+        return self._truth[1]
 
     def detect(self, frame: Frame, queries: Sequence[str]) -> list[Detection]:
         instance = self.truth(frame)

@@ -318,18 +318,17 @@ def _label(candidate: dict[str, Any]) -> str:
 
 def _named(candidates: list[dict[str, Any]]) -> list[Instance]:
     """Ids ``<label>_<k>``, numbered by centre (x, y, z) within each label."""
-    for c in candidates:
-        c["label"] = _label(c)
-    ordered = sorted(candidates, key=lambda c: (c["label"], *c["center"]))
+    labelled = sorted(((_label(c), c) for c in candidates),
+                      key=lambda lc: (lc[0], *lc[1]["center"]))
     numbers: dict[str, int] = {}
     out = []
-    for c in ordered:
-        stem = "_".join(c["label"].split()) or "object"
+    for label, c in labelled:
+        stem = "_".join(label.split()) or "object"
         numbers[stem] = numbers.get(stem, 0) + 1
         out.append(
             Instance(
                 id=f"{stem}_{numbers[stem]}",
-                label=c["label"],
+                label=label,
                 center=tuple(float(v) for v in c["center"]),  # type: ignore[arg-type]
                 size=tuple(float(v) for v in c["size"]),  # type: ignore[arg-type]
                 score=float(c["score"]),
