@@ -488,6 +488,7 @@ def test_the_whole_pipeline_accepts_the_models_output(models: dict[str, Path], k
     found = perceive(frames, queries, detector=detector, segmenter=SamSegmenter(models["sam"]),
                      min_views=1, min_support=0.0)
     assert found.frames == 6
+    assert found.instances, "the tiny models' boxes gave no instance"
     for i in found.instances:
         assert {e["label"] for e in i.evidence} <= set(queries)
         assert 0.0 <= i.score <= 1.0
