@@ -102,8 +102,14 @@ pub enum NextToBasis {
 #[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
 pub enum Detail {
     /// `isleftof`/`isrightof`/`isinfrontof`/`isbehind`: `value` is the signed offset in the
-    /// comparator's direction; it holds when `value > threshold`.
-    Axis,
+    /// comparator's direction; it holds when `value > threshold` and `gap ≤ range`.
+    Axis {
+        /// Planar gap between the two boxes (centre-to-box, or centre distance, where a
+        /// box is missing), metres.
+        gap: f64,
+        /// The largest gap allowed (`direction_range`).
+        range: f64,
+    },
     /// `isbetween`: `value` is the point-to-segment distance; it holds when
     /// `value ≤ threshold` and the projection lies in `[0, 1]`.
     Between {
@@ -146,7 +152,9 @@ impl Measurement {
     pub fn shortfall(&self) -> f64 {
         let short = |excess: f64| excess.max(0.0);
         match self.detail {
-            Detail::Axis => short(self.threshold - self.value),
+            Detail::Axis { gap, range } => {
+                short(self.threshold - self.value).hypot(short(gap - range))
+            }
             Detail::Between {
                 projection: None, ..
             } => f64::INFINITY,
@@ -189,22 +197,39 @@ pub fn evaluate(
     let b = args[0];
     Some(match comparator {
         Comparator::IsBetween => between(config.isbetween, a, b, args[1]),
-        Comparator::IsLeftOf => axis(a.position.y - b.position.y, config.isleftof),
-        Comparator::IsRightOf => axis(b.position.y - a.position.y, config.isrightof),
-        Comparator::IsInFrontOf => axis(b.position.x - a.position.x, config.isinfrontof),
-        Comparator::IsBehind => axis(a.position.x - b.position.x, config.isbehind),
+        Comparator::IsLeftOf => axis(a.position.y - b.position.y, config.isleftof, config, a, b),
+        Comparator::IsRightOf => axis(b.position.y - a.position.y, config.isrightof, config, a, b),
+        Comparator::IsInFrontOf => axis(
+            b.position.x - a.position.x,
+            config.isinfrontof,
+            config,
+            a,
+            b,
+        ),
+        Comparator::IsBehind => axis(a.position.x - b.position.x, config.isbehind, config, a, b),
         Comparator::IsAbove => vertical(a.position.z - b.position.z, config.isabove, config, a, b),
         Comparator::IsBelow => vertical(b.position.z - a.position.z, config.isbelow, config, a, b),
         Comparator::IsNextTo => next_to(config, a, b),
     })
 }
 
-fn axis(value: f64, threshold: f64) -> Measurement {
+fn axis(
+    value: f64,
+    threshold: f64,
+    config: &ComparatorConfig,
+    a: &Placed,
+    b: &Placed,
+) -> Measurement {
+    let half = |s: Option<Vector3<f64>>| s.map_or_else(Vector3::zeros, |s| s / 2.0);
+    let (ha, hb) = (half(a.size), half(b.size));
+    let gap = separation(a.center.x, b.center.x, ha.x, hb.x)
+        .hypot(separation(a.center.y, b.center.y, ha.y, hb.y));
+    let range = config.direction_range;
     Measurement {
-        holds: value > threshold,
+        holds: value > threshold && gap <= range,
         value,
         threshold,
-        detail: Detail::Axis,
+        detail: Detail::Axis { gap, range },
     }
 }
 

@@ -28,6 +28,10 @@ pub struct ComparatorConfig {
     pub isbehind: f64,
     /// `isnextto`: largest gap between the two boxes (`≤`). Default 0.5.
     pub isnextto: f64,
+    /// g of `isleftof`/`isrightof`/`isinfrontof`/`isbehind`: largest planar gap between
+    /// the two boxes (centre-to-box or centre distance where a box is missing) (`≤`), so
+    /// that "the chair right of the desk" is a chair at that desk. Default 2.0.
+    pub direction_range: f64,
     /// `isnextto` where neither instance has a box: largest centre distance (`≤`).
     /// Default 1.0.
     pub nextto_center_distance: f64,
@@ -50,6 +54,7 @@ impl Default for ComparatorConfig {
             isinfrontof: 0.1,
             isbehind: 0.1,
             isnextto: 0.5,
+            direction_range: 2.0,
             nextto_center_distance: 1.0,
             footprint_margin: 0.1,
             footprint_radius: 0.5,
@@ -59,7 +64,7 @@ impl Default for ComparatorConfig {
 
 impl ComparatorConfig {
     /// The names [`ComparatorConfig::set`] accepts, in documentation order.
-    pub const NAMES: [&'static str; 11] = [
+    pub const NAMES: [&'static str; 12] = [
         "isbetween",
         "isabove",
         "isbelow",
@@ -68,6 +73,7 @@ impl ComparatorConfig {
         "isinfrontof",
         "isbehind",
         "isnextto",
+        "direction_range",
         "nextto_center_distance",
         "footprint_margin",
         "footprint_radius",
@@ -83,11 +89,24 @@ impl ComparatorConfig {
             "isinfrontof" => &mut self.isinfrontof,
             "isbehind" => &mut self.isbehind,
             "isnextto" => &mut self.isnextto,
+            "direction_range" => &mut self.direction_range,
             "nextto_center_distance" => &mut self.nextto_center_distance,
             "footprint_margin" => &mut self.footprint_margin,
             "footprint_radius" => &mut self.footprint_radius,
             _ => return None,
         })
+    }
+
+    /// The tolerance band of graded relations (`docs/semantics.md`): the same thresholds
+    /// with `isnextto` (and its centre distance) and the directional range doubled.
+    #[must_use]
+    pub fn tolerance_band(&self) -> Self {
+        Self {
+            isnextto: 2.0 * self.isnextto,
+            nextto_center_distance: 2.0 * self.nextto_center_distance,
+            direction_range: 2.0 * self.direction_range,
+            ..*self
+        }
     }
 
     /// The threshold called `name` (one of [`ComparatorConfig::NAMES`]).
@@ -150,6 +169,7 @@ mod tests {
             assert_eq!(c.get(n), Some(0.1), "{n}");
         }
         assert_eq!(c.get("isnextto"), Some(0.5));
+        assert_eq!(c.get("direction_range"), Some(2.0));
         assert_eq!(c.get("nextto_center_distance"), Some(1.0));
         assert_eq!(c.get("footprint_margin"), Some(0.1));
         assert_eq!(c.get("footprint_radius"), Some(0.5));

@@ -64,7 +64,7 @@ pub enum Error {
     },
     /// No instance's label matches the noun phrase `name` (inside `descriptor`).
     #[error(
-        "no instance in the scene is labelled like `{}`{}; closest labels: {}",
+        "no instance in the scene is labelled like `{}`{}{}",
         quote(.name),
         within(descriptor, name),
         list_labels(closest)
@@ -106,13 +106,10 @@ fn within(descriptor: &str, name: &str) -> String {
 
 fn list_labels(closest: &[ClosestLabel]) -> String {
     if closest.is_empty() {
-        return "the scene has no labelled instances".to_owned();
+        return "; no label in the scene is close".to_owned();
     }
-    closest
-        .iter()
-        .map(|c| format!("\"{}\"", c.label))
-        .collect::<Vec<_>>()
-        .join(", ")
+    let labels: Vec<String> = closest.iter().map(|c| format!("\"{}\"", c.label)).collect();
+    format!("; closest labels: {}", labels.join(", "))
 }
 
 fn rejections(explanation: &Explanation, node: usize) -> String {
@@ -130,6 +127,12 @@ fn rejections(explanation: &Explanation, node: usize) -> String {
             }
             Verdict::Accepted { .. } => {
                 let _ = write!(out, "{} accepted", c.id);
+            }
+            Verdict::Nearest { .. } => {
+                let _ = write!(out, "{} accepted as the nearest match", c.id);
+            }
+            Verdict::Outranked { by, .. } => {
+                let _ = write!(out, "{} outranked by a {} label", c.id, by.rule());
             }
         }
     }

@@ -82,6 +82,21 @@ pub enum Verdict {
         /// The first argument instances (in map order) that satisfied each constraint.
         witnesses: Vec<Evaluation>,
     },
+    /// Every constraint holds, but instances whose label matches at a better rank passed
+    /// too, and a referent resolves to the best rank that has any.
+    Outranked {
+        /// The witnesses, as for [`Verdict::Accepted`].
+        witnesses: Vec<Evaluation>,
+        /// The better rank that passed.
+        by: LabelMatch,
+    },
+    /// No candidate passes at the thresholds, and this one passes within the tolerance
+    /// band (`isnextto` gap up to 2 t, directional range up to 2 g): a graded relation,
+    /// the nearest match. Accepted unless grading is off (`--strict`).
+    Nearest {
+        /// The witnesses, measured against the tolerance band's thresholds.
+        witnesses: Vec<Evaluation>,
+    },
     /// The constraint at index `constraint` (the first that fails) rejected it.
     Rejected {
         /// Index of the failing constraint in [`Node::constraints`].
@@ -94,7 +109,13 @@ pub enum Verdict {
 impl Verdict {
     /// Whether the candidate was accepted.
     pub fn is_accepted(&self) -> bool {
-        matches!(self, Verdict::Accepted { .. })
+        matches!(self, Verdict::Accepted { .. } | Verdict::Nearest { .. })
+    }
+
+    /// Whether the candidate passed its constraints, accepted or outranked (an
+    /// outranked instance still serves as an argument when no better-ranked one does).
+    pub fn passes(&self) -> bool {
+        !matches!(self, Verdict::Rejected { .. })
     }
 }
 
@@ -136,22 +157,24 @@ fn serialize_comparator<S: serde::Serializer>(c: &Comparator, s: S) -> Result<S:
 }
 
 impl fmt::Display for Evaluation {
-    /// `isleftof(green_seat_1): y offset -0.30 m, needs > 0.10 m`.
+    /// `isleftof(green_seat_1): y offset -0.30 m, needs > 0.10 m; gap 0.40 m, needs ≤ 2.00 m`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}({}): ", self.comparator.name(), self.args.join(", "))?;
         let m = &self.measurement;
         let m2 = |v: f64| compact(v).places(2);
         match m.detail {
-            Detail::Axis => {
+            Detail::Axis { gap, range } => {
                 let axis = match self.comparator {
                     Comparator::IsLeftOf | Comparator::IsRightOf => "y",
                     _ => "x",
                 };
                 write!(
                     f,
-                    "{axis} offset {} m, needs > {} m",
+                    "{axis} offset {} m, needs > {} m; gap {} m, needs ≤ {} m",
                     m2(m.value),
-                    m2(m.threshold)
+                    m2(m.threshold),
+                    m2(gap),
+                    m2(range)
                 )
             }
             Detail::Between {
@@ -212,10 +235,10 @@ impl fmt::Display for Explanation {
     ///
     /// ```text
     /// kettle::isleftof(green_seat) → kettle_1
-    ///   kettle_1 (kettle): accepted; isleftof(seat_1): y offset 2.00 m, needs > 0.10 m
-    ///   kettle_2 (kettle): rejected; nearest miss isleftof(seat_1): y offset -3.00 m, needs > 0.10 m
+    ///   kettle_1 (kettle, exact): accepted; isleftof(seat_1): y offset 2.00 m, needs > 0.10 m; gap 0.50 m, needs ≤ 2.00 m
+    ///   kettle_2 (kettle, exact): rejected; nearest miss isleftof(seat_1): y offset -3.00 m, needs > 0.10 m; gap 0.50 m, needs ≤ 2.00 m
     ///   green_seat → seat_1
-    ///     seat_1 (green seat): accepted
+    ///     seat_1 (green seat, exact): accepted
     /// ```
     /// A sub-descriptor used more than once is expanded at its first use only.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -254,17 +277,38 @@ impl Explanation {
             )?;
         }
         for c in &node.candidates {
-            write!(f, "{indent}  {} ({}): ", c.id, c.label)?;
-            match &c.verdict {
+            write!(
+                f,
+                "{indent}  {} ({}, {}): ",
+                c.id,
+                c.label,
+                c.label_match.rule()
+            )?;
+            let witnesses = match &c.verdict {
                 Verdict::Accepted { witnesses } => {
                     f.write_str("accepted")?;
-                    for w in witnesses {
-                        write!(f, "; {w}")?;
-                    }
-                    writeln!(f)?;
+                    witnesses
                 }
-                Verdict::Rejected { reason, .. } => writeln!(f, "rejected; {reason}")?,
+                Verdict::Nearest { witnesses } => {
+                    f.write_str(
+                        "accepted as the nearest match (no candidate passes at the \
+                         thresholds; this one within the tolerance band)",
+                    )?;
+                    witnesses
+                }
+                Verdict::Outranked { witnesses, by } => {
+                    write!(f, "passes, but outranked by {} labels", by.rule())?;
+                    witnesses
+                }
+                Verdict::Rejected { reason, .. } => {
+                    writeln!(f, "rejected; {reason}")?;
+                    continue;
+                }
+            };
+            for w in witnesses {
+                write!(f, "; {w}")?;
             }
+            writeln!(f)?;
         }
         for constraint in &node.constraints {
             for &arg in &constraint.args {

@@ -149,6 +149,17 @@ pub fn singular(word: &str) -> String {
     current
 }
 
+/// Whether a referent name is plural ("chairs", "the glasses"): its last word is not its
+/// own singular. A plural referent means every instance it matches, so its relations are
+/// never graded and several matches are not an ambiguity.
+pub fn is_plural(name: &str) -> bool {
+    let lower = name.to_lowercase();
+    lower
+        .split(|c: char| !c.is_alphanumeric())
+        .rfind(|w| !w.is_empty())
+        .is_some_and(|last| singular(last) != last)
+}
+
 /// The words of `text` after normalisation: lowercase, split at every run of
 /// non-alphanumeric characters (`_`, `-`, spaces, ...), each word singular.
 pub fn words(text: &str) -> Vec<String> {
@@ -168,11 +179,19 @@ pub fn normalize(text: &str) -> String {
 /// A normalised, synonym-canonicalised phrase: qualifiers followed by the head noun.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Phrase {
-    /// The words, head noun last.
+    /// The words after synonyms, head noun last.
     pub words: Vec<String>,
+    /// The words before synonyms (normalised only), head noun last.
+    plain: Vec<String>,
 }
 
 impl Phrase {
+    /// The normalised words as written, before the synonym table (`dustbin`, where
+    /// [`Phrase::words`] has `trash bin`).
+    pub fn plain(&self) -> &[String] {
+        &self.plain
+    }
+
     /// The head noun (last word), if the phrase is not empty.
     pub fn head(&self) -> Option<&str> {
         self.words.last().map(String::as_str)
@@ -325,20 +344,48 @@ where
     }
 }
 
-/// Why a label matched a referent name.
+/// Why a label matched a referent name, best rank first: a referent resolves to the
+/// instances of the best rank that has any (`docs/semantics.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
 pub enum LabelMatch {
-    /// Same words after normalisation and synonyms.
+    /// Rank 1: the same words after normalisation (`dustbin` and "Dustbins").
     Exact,
-    /// Same head noun; the label carries qualifiers the referent does not ask for.
+    /// Rank 2: the same head noun, and the label carries qualifiers the referent does not
+    /// ask for (`sofa` and "red sofa"; `purple elevator` and "purple door elevator").
     Head,
-    /// Accepted by the similarity hook.
+    /// Rank 3: exact or head-noun only through the synonym table (`dustbin` and
+    /// "trash can").
+    Synonym,
+    /// Rank 4: accepted by the similarity hook (sentence embeddings on the Python side).
     Similar {
         /// The similarity it reported.
         score: f64,
     },
+}
+
+impl LabelMatch {
+    /// 1 (exact) to 4 (similar); smaller is better.
+    pub fn rank(&self) -> u8 {
+        match self {
+            LabelMatch::Exact => 1,
+            LabelMatch::Head => 2,
+            LabelMatch::Synonym => 3,
+            LabelMatch::Similar { .. } => 4,
+        }
+    }
+
+    /// The rule's name as explanations print it: `exact`, `head noun`, `synonym` or
+    /// `similar`.
+    pub fn rule(&self) -> &'static str {
+        match self {
+            LabelMatch::Exact => "exact",
+            LabelMatch::Head => "head noun",
+            LabelMatch::Synonym => "synonym",
+            LabelMatch::Similar { .. } => "similar",
+        }
+    }
 }
 
 /// A label the scene has, ranked by closeness to a referent that matched nothing.
@@ -351,6 +398,10 @@ pub struct ClosestLabel {
     /// 1 − edit distance / length of the normalised texts.
     pub score: f64,
 }
+
+/// The least closeness a label needs to be suggested for a referent that matched nothing
+/// (`kettel` and "kettle" are 0.67, `green_kettle` and "kettle bell" 0.33, `sofa` and "zebra" 0.2).
+pub const MIN_CLOSENESS: f64 = 0.3;
 
 /// Decides whether a referent name matches an instance label.
 pub struct LabelMatcher {
@@ -411,8 +462,10 @@ impl LabelMatcher {
 
     /// `text` normalised and canonicalised.
     pub fn phrase(&self, text: &str) -> Phrase {
+        let plain = words(text);
         Phrase {
-            words: self.synonyms.canonicalize(&words(text)),
+            words: self.synonyms.canonicalize(&plain),
+            plain,
         }
     }
 
@@ -441,7 +494,7 @@ impl LabelMatcher {
     }
 
     /// Up to `k` distinct labels of `labels` closest to `referent`, best first (ties by
-    /// label text).
+    /// label text); none under [`MIN_CLOSENESS`], so an unrelated scene suggests nothing.
     pub fn closest_labels<'a>(
         &self,
         referent: &str,
@@ -458,6 +511,7 @@ impl LabelMatcher {
                 score: closeness(&query, &self.phrase(label)),
             })
             .collect();
+        ranked.retain(|c| c.score >= MIN_CLOSENESS);
         ranked.sort_by(|a, b| {
             b.score
                 .total_cmp(&a.score)
@@ -468,9 +522,17 @@ impl LabelMatcher {
     }
 }
 
+/// The rules of ranks 1–3: on the words as written, then through the synonym table.
 fn rule_match(query: &Phrase, candidate: &Phrase) -> Option<LabelMatch> {
-    let (head, want) = query.words.split_last()?;
-    let (label_head, have) = candidate.words.split_last()?;
+    head_match(&query.plain, &candidate.plain)
+        .or_else(|| head_match(&query.words, &candidate.words).map(|_| LabelMatch::Synonym))
+}
+
+/// Same head noun and every qualifier of `query` among `label`'s: [`LabelMatch::Exact`]
+/// when nothing is left over, else [`LabelMatch::Head`].
+fn head_match(query: &[String], label: &[String]) -> Option<LabelMatch> {
+    let (head, want) = query.split_last()?;
+    let (label_head, have) = label.split_last()?;
     if head != label_head {
         return None;
     }
@@ -617,40 +679,60 @@ mod tests {
     #[test]
     fn synonyms() {
         let m = LabelMatcher::new();
-        assert_eq!(m.matches("couch", "sofa"), Some(LabelMatch::Exact));
-        assert_eq!(m.matches("red_couch", "red sofa"), Some(LabelMatch::Exact));
-        assert_eq!(m.matches("couch", "red sofa"), Some(LabelMatch::Head));
-        for label in [
-            "trash can",
-            "dustbin",
-            "garbage can",
-            "waste basket",
-            "trash bins",
-        ] {
+        assert_eq!(m.matches("couch", "sofa"), Some(LabelMatch::Synonym));
+        assert_eq!(m.matches("couch", "Couches"), Some(LabelMatch::Exact));
+        assert_eq!(
+            m.matches("red_couch", "red sofa"),
+            Some(LabelMatch::Synonym)
+        );
+        assert_eq!(m.matches("couch", "red sofa"), Some(LabelMatch::Synonym));
+        for label in ["trash can", "dustbin", "garbage can", "waste basket"] {
             assert_eq!(
                 m.matches("trash_bin", label),
-                Some(LabelMatch::Exact),
+                Some(LabelMatch::Synonym),
                 "{label}"
             );
         }
-        assert_eq!(m.matches("tv", "television"), Some(LabelMatch::Exact));
-        assert_eq!(m.matches("fridge", "refrigerator"), Some(LabelMatch::Exact));
-        assert_eq!(m.matches("shelf", "bookshelf"), Some(LabelMatch::Head));
-        assert_eq!(m.matches("chair", "armchair"), Some(LabelMatch::Head));
-        assert_eq!(m.matches("bin", "dustbin"), Some(LabelMatch::Head));
+        assert_eq!(
+            m.matches("trash_bin", "trash bins"),
+            Some(LabelMatch::Exact)
+        );
+        assert_eq!(m.matches("dustbin", "dustbin"), Some(LabelMatch::Exact));
+        assert_eq!(m.matches("tv", "television"), Some(LabelMatch::Synonym));
+        assert_eq!(
+            m.matches("fridge", "refrigerator"),
+            Some(LabelMatch::Synonym)
+        );
+        assert_eq!(m.matches("shelf", "bookshelf"), Some(LabelMatch::Synonym));
+        assert_eq!(m.matches("chair", "armchair"), Some(LabelMatch::Synonym));
+        assert_eq!(m.matches("bin", "dustbin"), Some(LabelMatch::Synonym));
         assert_eq!(m.matches("tv", "tv stand"), None);
         assert_eq!(
             m.matches("tv_stand", "television stand"),
-            Some(LabelMatch::Exact)
+            Some(LabelMatch::Synonym)
         );
+    }
+
+    #[test]
+    fn ranks_order_the_rules() {
+        let m = LabelMatcher::new();
+        let rank = |q: &str, l: &str| m.matches(q, l).map(|k| k.rank());
+        // The cases: the exact label beats the qualified one and the synonym.
+        assert_eq!(rank("dustbin", "dustbin"), Some(1));
+        assert_eq!(rank("dustbin", "red dustbin"), Some(2));
+        assert_eq!(rank("dustbin", "trash can"), Some(3));
+        assert_eq!(rank("purple_elevator", "purple elevator"), Some(1));
+        assert_eq!(rank("purple_elevator", "purple door elevator"), Some(2));
+        assert_eq!(LabelMatch::Similar { score: 0.9 }.rank(), 4);
+        assert_eq!(LabelMatch::Head.rule(), "head noun");
     }
 
     #[test]
     fn custom_table_and_errors() {
         let table = SynonymTable::parse("# c\nmug, cup\n\nkettle, teapot, tea pot\n").unwrap();
         let m = LabelMatcher::new().with_synonyms(table);
-        assert_eq!(m.matches("cup", "mugs"), Some(LabelMatch::Exact));
-        assert_eq!(m.matches("tea_pot", "kettle"), Some(LabelMatch::Exact));
+        assert_eq!(m.matches("cup", "mugs"), Some(LabelMatch::Synonym));
+        assert_eq!(m.matches("tea_pot", "kettle"), Some(LabelMatch::Synonym));
         assert_eq!(m.matches("couch", "sofa"), None);
         let err = SynonymTable::parse("a, b\nc, b\n").unwrap_err();
         assert!(matches!(err, Error::Synonyms { line: 2, .. }), "{err}");
@@ -694,9 +776,37 @@ mod tests {
         assert_eq!(closest.len(), 3);
         assert_eq!(closest[0].label, "ketle");
         let closest = m.closest_labels("green_kettle", labels, 10);
-        assert_eq!(closest.len(), 5, "duplicates are listed once");
+        let listed: Vec<&str> = closest.iter().map(|c| c.label.as_str()).collect();
+        assert!(listed.contains(&"tea kettle") && listed.contains(&"kettle bell"));
+        assert!(
+            !listed.contains(&"sofa") && !listed.contains(&"television"),
+            "{listed:?}"
+        );
         assert!(closest[0].label == "tea kettle" || closest[0].label == "kettle bell");
         assert!(closest.windows(2).all(|w| w[0].score >= w[1].score));
+        let twice = m.closest_labels("sofa", ["sofa", "sofa", "zebra"], 10);
+        assert_eq!(
+            twice.len(),
+            1,
+            "duplicates are listed once, unrelated labels not at all"
+        );
+        // The documented examples of MIN_CLOSENESS.
+        let score = |a: &str, b: &str| closeness(&m.phrase(a), &m.phrase(b));
+        assert!(
+            (score("kettel", "kettle") - 0.67).abs() < 0.01,
+            "{}",
+            score("kettel", "kettle")
+        );
+        assert!((score("green_kettle", "kettle bell") - 0.33).abs() < 0.01);
+        assert!(
+            (score("sofa", "zebra") - 0.2).abs() < 0.01,
+            "{}",
+            score("sofa", "zebra")
+        );
+        assert!(
+            m.closest_labels("xylophone", ["sofa", "table", "lamp"], 5)
+                .is_empty()
+        );
     }
 
     #[test]

@@ -1,55 +1,94 @@
-//! A direct, unmemoised reading of eq. A.3 — "instance `i` satisfies `x::c(a)` iff its
-//! label matches `x` and some other instance `j` satisfies `a` with `c(i, j)`" — evaluated
-//! recursively per instance. Exponential in the nesting depth; it exists as the oracle
-//! for property tests and as the baseline of the resolution benchmark.
+//! A direct, unmemoised reading of the resolution rule (`docs/semantics.md`): "instance
+//! `i` satisfies `x::c(a)` iff its label matches `x` and some other instance `j` of the
+//! resolution of `a` satisfies `c(i, j)`" (eq. A.3), then the two refinements: a singular
+//! referent that no candidate satisfies takes those that satisfy it within the tolerance
+//! band (graded relations), and only the candidates of the best label rank are kept.
+//! Every argument is resolved again for every candidate, so this is exponential in the
+//! nesting depth; it exists as the oracle for property tests and as the baseline of the
+//! resolution benchmark.
 
 use limp_ltl::Referent;
 
+use crate::config::ComparatorConfig;
+use crate::label::is_plural;
 use crate::resolve::Grounder;
 
-/// Whether instance `x` satisfies `referent` (no explanation, no memo).
-pub fn satisfies(grounder: &Grounder<'_>, x: usize, referent: &Referent) -> bool {
-    let Some(instance) = grounder.map().instances.get(x) else {
-        return false;
+/// Whether instance `x` satisfies every constraint of `referent` at the thresholds
+/// `config`, over its arguments' best-rank resolutions or (`wide`) every instance of
+/// theirs that passed.
+fn satisfies_at(
+    grounder: &Grounder<'_>,
+    config: &ComparatorConfig,
+    wide: bool,
+    x: usize,
+    referent: &Referent,
+) -> bool {
+    let args = |a: &Referent| {
+        let (best, passing) = resolve_both(grounder, a);
+        if wide { passing } else { best }
     };
-    if grounder
-        .matcher()
-        .matches(&referent.name, &instance.label)
-        .is_none()
-    {
-        return false;
-    }
-    let n = grounder.map().len();
+    let holds = |comparator, args: &[usize]| {
+        grounder
+            .evaluate_with(config, comparator, x, args)
+            .is_some_and(|m| m.holds)
+    };
     referent
         .constraints
         .iter()
         .all(|constraint| match constraint.args.as_slice() {
-            [a] => (0..n).any(|y| {
-                y != x
-                    && satisfies(grounder, y, a)
-                    && grounder
-                        .evaluate(constraint.comparator, x, &[y])
-                        .is_some_and(|m| m.holds)
-            }),
-            [a, b] => (0..n).any(|y| {
-                y != x
-                    && satisfies(grounder, y, a)
-                    && (0..n).any(|z| {
-                        z != x
-                            && z != y
-                            && satisfies(grounder, z, b)
-                            && grounder
-                                .evaluate(constraint.comparator, x, &[y, z])
-                                .is_some_and(|m| m.holds)
-                    })
-            }),
+            [a] => args(a)
+                .into_iter()
+                .any(|y| y != x && holds(constraint.comparator, &[y])),
+            [a, b] => {
+                let (ys, zs) = (args(a), args(b));
+                ys.iter().any(|&y| {
+                    y != x
+                        && zs
+                            .iter()
+                            .any(|&z| z != x && z != y && holds(constraint.comparator, &[y, z]))
+                })
+            }
             _ => false,
         })
 }
 
-/// Indices of every instance that satisfies `referent`, in map order.
+/// The instances `referent` resolves to (its best label rank) and every candidate that
+/// passed whatever its rank, both in map order.
+fn resolve_both(grounder: &Grounder<'_>, referent: &Referent) -> (Vec<usize>, Vec<usize>) {
+    let labelled: Vec<(usize, u8)> = (0..grounder.map().len())
+        .filter_map(|x| {
+            let label = &grounder.map().instances.get(x)?.label;
+            let rank = grounder.matcher().matches(&referent.name, label)?.rank();
+            Some((x, rank))
+        })
+        .collect();
+    let passing = |config: &ComparatorConfig, wide: bool| -> Vec<(usize, u8)> {
+        labelled
+            .iter()
+            .copied()
+            .filter(|&(x, _)| satisfies_at(grounder, config, wide, x, referent))
+            .collect()
+    };
+    let mut tiers = vec![(*grounder.config(), false), (*grounder.config(), true)];
+    if grounder.is_graded() && !referent.constraints.is_empty() && !is_plural(&referent.name) {
+        let band = grounder.config().tolerance_band();
+        tiers.extend([(band, false), (band, true)]);
+    }
+    let accepted = tiers
+        .iter()
+        .map(|(config, wide)| passing(config, *wide))
+        .find(|tier| !tier.is_empty())
+        .unwrap_or_default();
+    let best = accepted.iter().map(|&(_, rank)| rank).min();
+    let top = accepted
+        .iter()
+        .filter(|&&(_, rank)| Some(rank) == best)
+        .map(|&(x, _)| x)
+        .collect();
+    (top, accepted.into_iter().map(|(x, _)| x).collect())
+}
+
+/// Indices of every instance `referent` resolves to, in map order.
 pub fn resolve(grounder: &Grounder<'_>, referent: &Referent) -> Vec<usize> {
-    (0..grounder.map().len())
-        .filter(|&x| satisfies(grounder, x, referent))
-        .collect()
+    resolve_both(grounder, referent).0
 }

@@ -1,12 +1,16 @@
 //! Set-based resolution of a descriptor against the referent semantic map (seed §A4,
-//! eq. A.2–A.3):
+//! eq. A.2–A.3, refined as `docs/semantics.md` §3 says):
 //!
 //! `S(x::c(a)) = { i ∈ L(x) | ∃ j ∈ S(a), j ≠ i : c(i, j) }`, where `L(x)` are the
 //! instances whose label matches `x`; a chain `x::c1(a)::c2(b)` requires every
-//! constraint (`S = S(x::c1(a)) ∩ S(x::c2(b))`), `isbetween` quantifies over pairs of
-//! distinct instances, and arguments recurse. An instance is never compared with itself
-//! ("the chair next to the chair" is another chair). Every distinct sub-descriptor is
-//! resolved once per call (memoised), and every distinct label is matched once per name.
+//! constraint, `isbetween` quantifies over pairs of distinct instances, and arguments
+//! recurse. An instance is never compared with itself ("the chair next to the chair" is
+//! another chair). The refinements, tried in tiers until a candidate passes: the
+//! arguments' best-ranked answers, then every argument instance that passed; then, for
+//! a singular name, both again in the tolerance band (graded relations, off with
+//! [`Grounder::with_graded`]). Of the candidates that pass, the best label rank is kept.
+//! Every distinct sub-descriptor is resolved once per call (memoised), and every distinct
+//! label is matched once per name.
 
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -72,6 +76,7 @@ pub struct Grounder<'m> {
     matcher: LabelMatcher,
     placed: Vec<Placed>,
     groups: Vec<LabelGroup>,
+    graded: bool,
 }
 
 impl<'m> Grounder<'m> {
@@ -94,6 +99,7 @@ impl<'m> Grounder<'m> {
             matcher: LabelMatcher::new(),
             placed,
             groups: Vec::new(),
+            graded: true,
         };
         grounder.group_labels();
         grounder
@@ -131,6 +137,16 @@ impl<'m> Grounder<'m> {
         self
     }
 
+    /// The same grounder with graded relations on (the default) or off (`--strict`): when
+    /// no candidate of a singular referent passes its constraints, those that pass within
+    /// the tolerance band ([`ComparatorConfig::tolerance_band`]) are accepted as the
+    /// nearest match ([`Verdict::Nearest`]).
+    #[must_use]
+    pub fn with_graded(mut self, graded: bool) -> Self {
+        self.graded = graded;
+        self
+    }
+
     /// The map resolved against.
     pub fn map(&self) -> &'m SemanticMap {
         self.map
@@ -164,9 +180,25 @@ impl<'m> Grounder<'m> {
         subject: usize,
         args: &[usize],
     ) -> Option<Measurement> {
+        self.evaluate_with(&self.config, comparator, subject, args)
+    }
+
+    /// [`Grounder::evaluate`] at other thresholds (the tolerance band of graded relations).
+    pub fn evaluate_with(
+        &self,
+        config: &ComparatorConfig,
+        comparator: limp_ltl::Comparator,
+        subject: usize,
+        args: &[usize],
+    ) -> Option<Measurement> {
         let subject = self.placed.get(subject)?;
         let args: Option<Vec<&Placed>> = args.iter().map(|&a| self.placed.get(a)).collect();
-        comparators::evaluate(comparator, &self.config, subject, &args?)
+        comparators::evaluate(comparator, config, subject, &args?)
+    }
+
+    /// Whether graded relations are on ([`Grounder::with_graded`]).
+    pub fn is_graded(&self) -> bool {
+        self.graded
     }
 
     /// The instances (index, why) whose label matches the noun phrase `name`, in map order.
@@ -216,7 +248,7 @@ impl<'m> Grounder<'m> {
             sets: Vec::new(),
         };
         let root = session.node(referent)?;
-        let indices = session.sets[root].clone();
+        let indices = session.sets[root].best.clone();
         let ids = indices
             .iter()
             .map(|&i| self.map.instances[i].id.clone())
@@ -284,7 +316,15 @@ struct Session<'g, 'm, 'r> {
     memo: HashMap<&'r Referent, usize>,
     names: HashMap<&'r str, Rc<Labelled>>,
     nodes: Vec<Node>,
-    sets: Vec<Vec<usize>>,
+    sets: Vec<Sets>,
+}
+
+/// The instances a sub-descriptor resolved to (`best`: its best label rank) and every
+/// candidate that passed its constraints whatever its rank (`wide`), by index.
+#[derive(Default)]
+struct Sets {
+    best: Vec<usize>,
+    wide: Vec<usize>,
 }
 
 /// A noun phrase and the instances whose label matches it.
@@ -328,12 +368,59 @@ impl<'r> Session<'_, '_, 'r> {
             });
         }
         let g = self.grounder;
+        let verdicts_at = |config: &ComparatorConfig, wide: bool| -> Vec<Verdict> {
+            labelled
+                .1
+                .iter()
+                .map(|&(x, _)| {
+                    self.verdict(x, &referent.constraints, &constraint_nodes, config, wide)
+                })
+                .collect()
+        };
+        // Arguments at their best label rank first, then every rank that passed
+        // ("the computer on the table" may mean the "white table").
+        let widens = constraint_nodes
+            .iter()
+            .flat_map(|c| &c.args)
+            .any(|&a| self.sets[a].wide.len() > self.sets[a].best.len());
+        let arg_tiers: &[bool] = if widens { &[false, true] } else { &[false] };
+        let strict = arg_tiers.iter().map(|&wide| verdicts_at(&g.config, wide));
+        let mut verdicts = Vec::new();
+        for tier in strict {
+            let found = tier.iter().any(Verdict::is_accepted);
+            verdicts = tier;
+            if found {
+                break;
+            }
+        }
+        let graded = g.graded
+            && !referent.constraints.is_empty()
+            && !crate::label::is_plural(&referent.name)
+            && !verdicts.iter().any(Verdict::is_accepted);
+        if graded {
+            let band = g.config.tolerance_band();
+            for &wide in arg_tiers {
+                let tier = verdicts_at(&band, wide);
+                if !tier.iter().any(Verdict::is_accepted) {
+                    continue;
+                }
+                for (verdict, nearest) in verdicts.iter_mut().zip(tier) {
+                    if let Verdict::Accepted { witnesses } = nearest {
+                        *verdict = Verdict::Nearest { witnesses };
+                    }
+                }
+                break;
+            }
+        }
+        outrank(&labelled.1, &mut verdicts);
         let mut candidates = Vec::with_capacity(labelled.1.len());
-        let mut set = Vec::new();
-        for &(x, label_match) in &labelled.1 {
-            let verdict = self.verdict(x, &referent.constraints, &constraint_nodes);
+        let mut set = Sets::default();
+        for (&(x, label_match), verdict) in labelled.1.iter().zip(verdicts) {
             if verdict.is_accepted() {
-                set.push(x);
+                set.best.push(x);
+            }
+            if verdict.passes() {
+                set.wide.push(x);
             }
             let instance = &g.map.instances[x];
             candidates.push(Candidate {
@@ -348,7 +435,11 @@ impl<'r> Session<'_, '_, 'r> {
             name: referent.name.clone(),
             phrase: labelled.0.to_string(),
             constraints: constraint_nodes,
-            matches: set.iter().map(|&i| g.map.instances[i].id.clone()).collect(),
+            matches: set
+                .best
+                .iter()
+                .map(|&i| g.map.instances[i].id.clone())
+                .collect(),
             candidates,
         };
         self.nodes.push(node);
@@ -370,7 +461,14 @@ impl<'r> Session<'_, '_, 'r> {
             .clone()
     }
 
-    fn verdict(&self, x: usize, constraints: &[Constraint], nodes: &[ConstraintNode]) -> Verdict {
+    fn verdict(
+        &self,
+        x: usize,
+        constraints: &[Constraint],
+        nodes: &[ConstraintNode],
+        config: &ComparatorConfig,
+        wide: bool,
+    ) -> Verdict {
         let g = self.grounder;
         let ids = |args: Vec<usize>| -> Vec<String> {
             args.into_iter()
@@ -380,7 +478,7 @@ impl<'r> Session<'_, '_, 'r> {
         let mut witnesses = Vec::with_capacity(constraints.len());
         for (k, (constraint, node)) in constraints.iter().zip(nodes).enumerate() {
             let comparator = constraint.comparator;
-            match self.check(x, node) {
+            match self.check(x, node, config, wide) {
                 Ok((args, measurement)) => {
                     witnesses.push(Evaluation {
                         comparator,
@@ -409,9 +507,20 @@ impl<'r> Session<'_, '_, 'r> {
         Verdict::Accepted { witnesses }
     }
 
-    /// Existential check of one constraint for candidate `x` (eq. A.3).
-    fn check(&self, x: usize, node: &ConstraintNode) -> Check {
+    /// Existential check of one constraint for candidate `x` (eq. A.3), over the
+    /// arguments' best-rank instances or (`wide`) every instance that passed.
+    fn check(
+        &self,
+        x: usize,
+        node: &ConstraintNode,
+        config: &ComparatorConfig,
+        wide: bool,
+    ) -> Check {
         let g = self.grounder;
+        let set = |a: usize| {
+            let sets = &self.sets[a];
+            if wide { &sets.wide } else { &sets.best }
+        };
         let subject = &g.placed[x];
         let mut nearest: Option<(Vec<usize>, Measurement)> = None;
         let mut consider = |args: &[usize], m: Measurement| -> bool {
@@ -427,10 +536,9 @@ impl<'r> Session<'_, '_, 'r> {
             false
         };
         let comparator = node.comparator;
-        let config = &g.config;
         match node.args.as_slice() {
             [a] => {
-                for &y in &self.sets[*a] {
+                for &y in set(*a) {
                     if y == x {
                         continue;
                     }
@@ -443,11 +551,11 @@ impl<'r> Session<'_, '_, 'r> {
                 }
             }
             [a, b] => {
-                for &y in &self.sets[*a] {
+                for &y in set(*a) {
                     if y == x {
                         continue;
                     }
-                    for &z in &self.sets[*b] {
+                    for &z in set(*b) {
                         if z == x || z == y {
                             continue;
                         }
@@ -463,5 +571,29 @@ impl<'r> Session<'_, '_, 'r> {
             _ => {}
         }
         Err(nearest)
+    }
+}
+
+/// Keeps the accepted candidates of the best label rank; the others become
+/// [`Verdict::Outranked`].
+fn outrank(labelled: &[(usize, LabelMatch)], verdicts: &mut [Verdict]) {
+    let Some(best) = labelled
+        .iter()
+        .zip(verdicts.iter())
+        .filter(|(_, v)| v.is_accepted())
+        .map(|((_, m), _)| *m)
+        .min_by_key(LabelMatch::rank)
+    else {
+        return;
+    };
+    for ((_, label_match), verdict) in labelled.iter().zip(verdicts.iter_mut()) {
+        if label_match.rank() > best.rank()
+            && let Verdict::Accepted { witnesses } | Verdict::Nearest { witnesses } = verdict
+        {
+            *verdict = Verdict::Outranked {
+                witnesses: std::mem::take(witnesses),
+                by: best,
+            };
+        }
     }
 }

@@ -53,8 +53,50 @@ fn left_and_right_are_strict_at_the_threshold() {
         vec![point("a", 0.0, -0.1 - 1e-9, 0.0), b()]
     ));
     assert!(!holds(IsRightOf, vec![point("a", 0.0, 0.5, 0.0), b()]));
-    // Height and depth do not matter.
-    assert!(holds(IsLeftOf, vec![point("a", -3.0, 0.5, 2.0), b()]));
+    // Height does not matter, nor depth within the range.
+    assert!(holds(IsLeftOf, vec![point("a", -1.5, 0.5, 2.0), b()]));
+}
+
+#[test]
+fn directional_comparators_hold_only_within_their_range() {
+    let b = || boxed("b", [0.0, 0.0, 0.0], [1.0, 1.0, 1.0]);
+    // Points: the gap is the planar distance from the point to b's box.
+    let m = eval(Frame::Map, IsLeftOf, vec![point("a", 0.0, 2.5, 0.0), b()]);
+    assert_eq!(
+        m.detail,
+        Detail::Axis {
+            gap: 2.0,
+            range: 2.0
+        }
+    );
+    assert!(m.holds, "a gap of exactly the range holds");
+    let m = eval(
+        Frame::Map,
+        IsLeftOf,
+        vec![point("a", 0.0, 2.5 + 1e-9, 0.0), b()],
+    );
+    assert!(!m.holds);
+    assert!((m.shortfall() - 1e-9).abs() < 1e-12, "{}", m.shortfall());
+    // Boxes: 1.2 m behind the edge and 1.6 m aside is a 2.0 m planar gap (3-4-5).
+    let a = || boxed("a", [-1.8, 2.2, 0.0], [0.2, 0.2, 0.2]);
+    let m = eval(Frame::Map, IsLeftOf, vec![a(), b()]);
+    assert!((m.value - 2.2).abs() < 1e-12);
+    let Detail::Axis { gap, .. } = m.detail else {
+        panic!("{:?}", m.detail)
+    };
+    assert!((gap - 2.0).abs() < 1e-9, "{gap}");
+    // The chair 7.8 m along the axis is left of the desk but out of range.
+    assert!(!holds(IsLeftOf, vec![point("a", 0.0, 8.3, 0.0), b()]));
+    // The range is configurable.
+    let map = SemanticMap::new(vec![point("a", 0.0, 8.3, 0.0), b()]);
+    let config = ComparatorConfig {
+        direction_range: 8.0,
+        ..ComparatorConfig::default()
+    };
+    let g = Grounder::new(&map, Frame::Map).with_config(config);
+    assert!(g.evaluate(IsLeftOf, 0, &[1]).unwrap().holds);
+    // The offset still has to be there: a box right beside is within range, not left.
+    assert!(!holds(IsRightOf, vec![point("a", 0.0, 1.0, 0.0), b()]));
 }
 
 #[test]
@@ -69,7 +111,7 @@ fn front_and_behind_are_strict_at_the_threshold() {
     assert_eq!((m.value, m.holds), (0.1, false));
     assert!(holds(
         IsInFrontOf,
-        vec![point("a", -0.1 - 1e-9, 3.0, 0.0), b()]
+        vec![point("a", -0.1 - 1e-9, 1.5, 0.0), b()]
     ));
     assert!(!holds(IsInFrontOf, vec![point("a", 0.5, 0.0, 0.0), b()]));
 

@@ -1,6 +1,7 @@
 //! Property tests: opposite comparators exclude each other, `isbetween` is symmetric in
 //! its arguments, moving the whole scene together with the viewer changes nothing, the
-//! memoised resolution agrees with the direct reading of eq. A.3, and label
+//! memoised resolution agrees with the direct reading of the rule (eq. A.3 with
+//! graded relations and label ranks), and label
 //! normalisation is idempotent.
 #![allow(clippy::unwrap_used)]
 
@@ -199,8 +200,10 @@ proptest! {
     }
 
     #[test]
-    fn memoised_resolution_agrees_with_eq_a3(map in scene(true, 9), r in referent(), pose in pose()) {
-        let g = Grounder::new(&map, Frame::Viewer(pose));
+    fn memoised_resolution_agrees_with_the_direct_reading(
+        map in scene(true, 9), r in referent(), pose in pose(), graded in any::<bool>(),
+    ) {
+        let g = Grounder::new(&map, Frame::Viewer(pose)).with_graded(graded);
         let res = g.ground(&r).unwrap();
         prop_assert_eq!(&res.indices, &reference::resolve(&g, &r));
         // The explanation is consistent with the answer.
@@ -210,7 +213,9 @@ proptest! {
         prop_assert_eq!(accepted, res.ids.iter().map(String::as_str).collect::<Vec<_>>());
         for c in &root.candidates {
             match &c.verdict {
-                Verdict::Accepted { witnesses } => {
+                Verdict::Accepted { witnesses }
+                | Verdict::Nearest { witnesses }
+                | Verdict::Outranked { witnesses, .. } => {
                     prop_assert_eq!(witnesses.len(), r.constraints.len());
                     prop_assert!(witnesses.iter().all(|w| w.measurement.holds && !w.args.contains(&c.id)));
                 }
@@ -222,16 +227,26 @@ proptest! {
     }
 
     #[test]
-    fn chains_are_intersections(map in scene(true, 9), r in referent()) {
-        let g = Grounder::new(&map, Frame::Map);
-        let whole = g.ground(&r).unwrap().indices;
-        let mut expected = g.ground(&Referent::named(r.name.clone())).unwrap().indices;
+    fn chains_are_intersections_at_the_best_rank(map in scene(true, 9), r in referent()) {
+        // Strictly (no grading), the candidates that pass a chain are those that pass each
+        // of its constraints alone, and the chain keeps the best label rank among them.
+        let g = Grounder::new(&map, Frame::Map).with_graded(false);
+        let passing = |referent: &Referent| -> Vec<(String, u8)> {
+            let res = g.ground(referent).unwrap();
+            res.explanation.root().candidates.iter()
+                .filter(|c| !matches!(c.verdict, Verdict::Rejected { .. }))
+                .map(|c| (c.id.clone(), c.label_match.rank()))
+                .collect()
+        };
+        let mut both = passing(&Referent::named(r.name.clone()));
         for c in &r.constraints {
-            let single = Referent { name: r.name.clone(), constraints: vec![c.clone()] };
-            let s = g.ground(&single).unwrap().indices;
-            expected.retain(|i| s.contains(i));
+            let single = passing(&Referent { name: r.name.clone(), constraints: vec![c.clone()] });
+            both.retain(|x| single.contains(x));
         }
-        prop_assert_eq!(whole, expected);
+        let best = both.iter().map(|(_, rank)| *rank).min();
+        let expected: Vec<String> =
+            both.into_iter().filter(|(_, rank)| Some(*rank) == best).map(|(id, _)| id).collect();
+        prop_assert_eq!(g.ground(&r).unwrap().ids, expected);
     }
 
     #[test]

@@ -24,7 +24,7 @@ fn kitchen() -> SemanticMap {
         inst("bag_1", "brown bag", 2.0, 1.0, 0.5),
         inst("bag_2", "brown bag", 2.0, -1.5, 0.5),
         inst("bag_3", "brown bag", 9.0, 9.0, 0.5),
-        inst("sink_1", "sink", 6.0, 6.0, 0.9),
+        inst("sink_1", "sink", 5.0, 3.0, 0.9),
     ])
 }
 
@@ -90,10 +90,10 @@ fn chains_require_every_constraint() {
         ids(&map, "brown_bag::isleftof(seat_thing)"),
         Vec::<String>::new()
     );
-    assert_eq!(
-        ids(&map, "brown_bag::isleftof(green_seat)"),
-        ["bag_1", "bag_3"]
-    );
+    // bag_3 at (9, 9) is left of the seat but 10 m away, beyond the directional range;
+    // bag_1's 2.24 m gap is over the 2 m range, inside the tolerance band of a singular
+    // name: the nearest match.
+    assert_eq!(ids(&map, "brown_bag::isleftof(green_seat)"), ["bag_1"]);
     assert_eq!(
         ids(&map, "brown_bag::isleftof(green_seat)::isinfrontof(kettle)"),
         ["bag_1"]
@@ -331,8 +331,7 @@ fn empty_scene() {
         .resolve(&Referent::named("sofa"))
         .unwrap_err();
     assert!(
-        err.to_string()
-            .contains("the scene has no labelled instances"),
+        err.to_string().ends_with("no label in the scene is close"),
         "{err}"
     );
 }
@@ -399,13 +398,14 @@ fn explanation_renders_as_a_tree() {
     );
     assert_eq!(
         lines[1],
-        "  kettle_1 (kettle): rejected; nearest miss isbehind(seat_1): x offset 0.00 m, needs > 0.10 m"
+        "  kettle_1 (kettle, exact): rejected; nearest miss isbehind(seat_1): x offset 0.00 m, \
+         needs > 0.10 m; gap 2.00 m, needs ≤ 2.00 m"
     );
     assert!(lines[2].starts_with(
-        "  kettle_2 (kettle): rejected; nearest miss isleftof(seat_1): y offset -3.00 m"
+        "  kettle_2 (kettle, exact): rejected; nearest miss isleftof(seat_1): y offset -3.00 m"
     ));
     assert_eq!(lines[3], "  green_seat → seat_1");
-    assert_eq!(lines[4], "    seat_1 (green seat): accepted");
+    assert_eq!(lines[4], "    seat_1 (green seat, exact): accepted");
     assert_eq!(lines[5], "  green_seat → seat_1 (as above)");
     assert_eq!(lines.len(), 6);
 }
