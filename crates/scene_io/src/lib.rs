@@ -8,7 +8,7 @@
 //! 4. [`scene_mcap`]: the scene MCAP (Foxglove schemas; layout in `docs/scene-mcap.md`),
 //!    written atomically and read defensively.
 //! 5. [`plan_mcap`]: the plan MCAP (`limp plan --mcap-out`): the scene plus each
-//!    navigation step's TPSM and path, for Foxglove.
+//!    navigation step's TPSM and path and the robot moving along it, for Foxglove.
 //! 6. [`run_mcap`]: the run MCAP (`limp execute --mcap-out`): the scene plus the robot's
 //!    poses over time, the objects as they move and the run's events, for Foxglove.
 //! 7. [`atomic`]: [`write_atomic`], how every file limp writes replaces the old one.

@@ -1,25 +1,29 @@
 //! The plan MCAP (`limp plan --mcap-out`): a scene MCAP with the plan's layers added, so
 //! that one file shows in Foxglove the scene, the Task Progression Semantic Map of every
-//! navigation step and the path. It is still a scene MCAP ([`crate::read_scene_mcap`]
-//! reads the scene back; `limp verify --map` accepts it). Layout in `docs/scene-mcap.md`.
+//! navigation step, the path and the robot carrying the plan out at a nominal pace. It is
+//! still a scene MCAP ([`crate::read_scene_mcap`] reads the scene back; `limp verify
+//! --map` accepts it). Layout in `docs/scene-mcap.md`.
 //!
 //! | topic | schema | content |
 //! | --- | --- | --- |
-//! | `/plan/tpsm` | `foxglove.Grid` | one message per navigation step `k` (0-based), at log time `k + 1` s: `value` int8 (1 / 0 / −1), `goal` u8, and `red` `green` `blue` `alpha` u8 (goal cells green, other progress cells pale green, forbidden cells red, the rest clear) |
+//! | `/tf` | `foxglove.FrameTransform` | `map` → `base_link` at the start, then at every pose of the plan's nominal motion, at its time |
+//! | `/plan/events` | `foxglove.Log` | each step at the time it begins (`step k+1: pick mug_1`) |
+//! | `/plan/tpsm` | `foxglove.Grid` | one message per navigation step `k` (0-based), at the time the step begins: `value` int8 (1 / 0 / −1), `goal` u8, and `red` `green` `blue` `alpha` u8 (goal cells green, other progress cells pale green, forbidden cells red, the rest clear) |
 //! | `/plan/subgoal` | `foxglove.Log` | at the same log times: `step k+1: <subgoal in English>` |
 //! | `/plan/path` | `foxglove.SceneUpdate` | at log time 0: one entity per navigation step, its path as a line strip and its step number (1-based) as text |
 //!
 //! plus an MCAP metadata record `limp.plan` whose key `json` holds the plan JSON.
 
 use foxglove::messages::{
-    self as fx, Grid, LinePrimitive, Log, PackedElementField, SceneEntity, SceneUpdate,
-    TextPrimitive, line_primitive, packed_element_field::NumericType,
+    self as fx, Grid, LinePrimitive, PackedElementField, SceneEntity, SceneUpdate, TextPrimitive,
+    line_primitive, packed_element_field::NumericType,
 };
 use nalgebra::{Point3, UnitQuaternion};
 use std::path::Path;
 
 use crate::atomic::write_atomic;
 use crate::error::{Error, Result};
+use crate::run_mcap::{RunPose, log_poses, log_texts, nanos, stamp};
 use crate::scene::Scene;
 use crate::scene_mcap::{SceneWriter, color, kv, pose};
 
@@ -29,6 +33,8 @@ pub const TOPIC_TPSM: &str = "/plan/tpsm";
 pub const TOPIC_SUBGOAL: &str = "/plan/subgoal";
 /// Topic of the plan's paths.
 pub const TOPIC_PATH: &str = "/plan/path";
+/// Topic of the plan's steps at the times they begin.
+pub const TOPIC_PLAN_EVENTS: &str = "/plan/events";
 /// Name of the metadata record holding the plan JSON.
 pub const PLAN_METADATA_NAME: &str = "limp.plan";
 /// Bytes per cell of a `/plan/tpsm` grid: value, goal, red, green, blue, alpha.
@@ -39,6 +45,8 @@ const CELL_STRIDE: usize = 6;
 pub struct TpsmLayer {
     /// 0-based index of the step in the plan.
     pub step: usize,
+    /// When the step begins in the plan's nominal motion, seconds since the start.
+    pub time: f64,
     /// The subgoal in English.
     pub subgoal: String,
     /// Per navigation cell (row-major, x fastest): 1 progress, 0 stay, −1 forbidden.
@@ -65,6 +73,10 @@ pub struct PlanLayers {
     pub tpsms: Vec<TpsmLayer>,
     /// The path of every navigation step.
     pub paths: Vec<PathLayer>,
+    /// The robot's poses over the plan's nominal motion, in time order (after the start).
+    pub poses: Vec<RunPose>,
+    /// The steps at the times they begin: (seconds since the start, text).
+    pub events: Vec<(f64, String)>,
     /// The plan JSON, stored as the `limp.plan` metadata record.
     pub plan_json: Option<String>,
 }
@@ -92,21 +104,19 @@ pub fn plan_to_mcap_bytes(scene: &Scene, layers: &PlanLayers) -> Result<Vec<u8>>
         }
     }
     let mut w = SceneWriter::new(scene)?;
+    log_poses(&mut w, scene, &layers.poses)?;
+    log_texts(&mut w, TOPIC_PLAN_EVENTS, "limp.plan", &layers.events)?;
     let grids = w.channel::<Grid>(TOPIC_TPSM)?;
-    let subgoals = w.channel::<Log>(TOPIC_SUBGOAL)?;
     for t in &layers.tpsms {
-        let time = (t.step as u64 + 1) * 1_000_000_000;
+        let time = nanos(t.time);
         w.log(grids, time, &tpsm_grid(scene, t, time))?;
-        let log = Log {
-            timestamp: timestamp(time),
-            level: fx::log::Level::Info as i32,
-            message: format!("step {}: {}", t.step + 1, t.subgoal),
-            name: "limp.plan".to_owned(),
-            file: String::new(),
-            line: 0,
-        };
-        w.log(subgoals, time, &log)?;
     }
+    let subgoals: Vec<(f64, String)> = layers
+        .tpsms
+        .iter()
+        .map(|t| (t.time, format!("step {}: {}", t.step + 1, t.subgoal)))
+        .collect();
+    log_texts(&mut w, TOPIC_SUBGOAL, "limp.plan", &subgoals)?;
     let ch = w.channel::<SceneUpdate>(TOPIC_PATH)?;
     w.log(ch, 0, &paths_update(scene, &layers.paths))?;
     if let Some(json) = &layers.plan_json {
@@ -121,14 +131,6 @@ pub fn plan_to_mcap_bytes(scene: &Scene, layers: &PlanLayers) -> Result<Vec<u8>>
 /// As [`plan_to_mcap_bytes`], and [`Error::Io`].
 pub fn write_plan_mcap(scene: &Scene, layers: &PlanLayers, path: &Path) -> Result<()> {
     write_atomic(path, &plan_to_mcap_bytes(scene, layers)?)
-}
-
-fn timestamp(nanos: u64) -> Option<fx::Timestamp> {
-    #[allow(clippy::cast_possible_truncation, reason = "plans have few steps")]
-    Some(fx::Timestamp::new(
-        (nanos / 1_000_000_000) as u32,
-        (nanos % 1_000_000_000) as u32,
-    ))
 }
 
 fn tpsm_grid(scene: &Scene, t: &TpsmLayer, time: u64) -> Grid {
@@ -154,7 +156,7 @@ fn tpsm_grid(scene: &Scene, t: &TpsmLayer, time: u64) -> Grid {
     let o = nav.origin();
     #[allow(clippy::cast_possible_truncation, reason = "grid sizes fit u32")]
     Grid {
-        timestamp: timestamp(time),
+        timestamp: stamp(time),
         frame_id: scene.frame().to_owned(),
         pose: Some(pose(
             &Point3::new(o.x, o.y, scene.robot().start.z + 0.01),
@@ -196,7 +198,7 @@ fn paths_update(scene: &Scene, paths: &[PathLayer]) -> SceneUpdate {
             let end = p.points.last().copied().unwrap_or([0.0; 3]);
             let number = p.step + 1;
             SceneEntity {
-                timestamp: timestamp(0),
+                timestamp: stamp(0),
                 frame_id: frame.to_owned(),
                 id: format!("step_{number}"),
                 metadata: vec![

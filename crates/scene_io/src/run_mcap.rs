@@ -62,7 +62,7 @@ pub struct RunLayers {
 }
 
 /// Nanoseconds for `seconds` (negative and non-finite times are 0).
-fn nanos(seconds: f64) -> u64 {
+pub(crate) fn nanos(seconds: f64) -> u64 {
     if seconds.is_finite() && seconds > 0.0 {
         #[allow(
             clippy::cast_possible_truncation,
@@ -76,7 +76,8 @@ fn nanos(seconds: f64) -> u64 {
     }
 }
 
-fn stamp(n: u64) -> Option<fx::Timestamp> {
+/// The message timestamp of `n` nanoseconds since the start.
+pub(crate) fn stamp(n: u64) -> Option<fx::Timestamp> {
     #[allow(
         clippy::cast_possible_truncation,
         reason = "run times are far below 2^32 s"
@@ -87,15 +88,12 @@ fn stamp(n: u64) -> Option<fx::Timestamp> {
     ))
 }
 
-/// The scene and the run's layers as MCAP bytes.
-///
-/// # Errors
-/// [`crate::Error::Mcap`] if the MCAP writer fails.
-pub fn run_to_mcap_bytes(scene: &Scene, layers: &RunLayers) -> Result<Vec<u8>> {
-    let mut w = SceneWriter::new(scene)?;
+/// Writes `poses` on the `/tf` channel as `frame` → `base_link` transforms at their
+/// times (on the floor the robot starts on): how the run and plan MCAPs move the robot.
+pub(crate) fn log_poses(w: &mut SceneWriter<'_>, scene: &Scene, poses: &[RunPose]) -> Result<()> {
     let tf = w.tf;
     let z = scene.robot().start.z;
-    for p in &layers.poses {
+    for p in poses {
         let n = nanos(p.time);
         let rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), p.yaw);
         w.log(
@@ -110,6 +108,43 @@ pub fn run_to_mcap_bytes(scene: &Scene, layers: &RunLayers) -> Result<Vec<u8>> {
             },
         )?;
     }
+    Ok(())
+}
+
+/// Writes `entries` (seconds since the start, text) as `foxglove.Log` messages named
+/// `name` on a new channel `topic`.
+pub(crate) fn log_texts(
+    w: &mut SceneWriter<'_>,
+    topic: &str,
+    name: &str,
+    entries: &[(f64, String)],
+) -> Result<()> {
+    let ch = w.channel::<Log>(topic)?;
+    for (time, text) in entries {
+        let n = nanos(*time);
+        w.log(
+            ch,
+            n,
+            &Log {
+                timestamp: stamp(n),
+                level: fx::log::Level::Info as i32,
+                message: text.clone(),
+                name: name.to_owned(),
+                file: String::new(),
+                line: 0,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// The scene and the run's layers as MCAP bytes.
+///
+/// # Errors
+/// [`crate::Error::Mcap`] if the MCAP writer fails.
+pub fn run_to_mcap_bytes(scene: &Scene, layers: &RunLayers) -> Result<Vec<u8>> {
+    let mut w = SceneWriter::new(scene)?;
+    log_poses(&mut w, scene, &layers.poses)?;
     let objects = w.channel::<SceneUpdate>(TOPIC_RUN_OBJECTS)?;
     w.log(objects, 0, &objects_update_at(scene, 0, |o| o.center))?;
     for snapshot in &layers.objects {
@@ -123,22 +158,7 @@ pub fn run_to_mcap_bytes(scene: &Scene, layers: &RunLayers) -> Result<Vec<u8>> {
         });
         w.log(objects, n, &update)?;
     }
-    let log = w.channel::<Log>(TOPIC_RUN_LOG)?;
-    for (time, text) in &layers.log {
-        let n = nanos(*time);
-        w.log(
-            log,
-            n,
-            &Log {
-                timestamp: stamp(n),
-                level: fx::log::Level::Info as i32,
-                message: text.clone(),
-                name: "limp.run".to_owned(),
-                file: String::new(),
-                line: 0,
-            },
-        )?;
-    }
+    log_texts(&mut w, TOPIC_RUN_LOG, "limp.run", &layers.log)?;
     if let Some(json) = &layers.trace_json {
         w.metadata(RUN_METADATA_NAME, [("trace".to_owned(), json.clone())])?;
     }

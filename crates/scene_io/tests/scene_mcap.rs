@@ -533,9 +533,11 @@ fn messages<T: foxglove::Decode + Default>(bytes: &[u8], topic: &str) -> Vec<(u6
 }
 
 #[test]
-fn plan_mcap_holds_the_scene_and_each_tpsm_and_path() {
-    use limp_scene_io::plan_mcap::{TOPIC_PATH, TOPIC_SUBGOAL, TOPIC_TPSM, plan_to_mcap_bytes};
-    use limp_scene_io::{PathLayer, PlanLayers, TpsmLayer};
+fn plan_mcap_holds_the_scene_each_tpsm_and_path_and_the_motion() {
+    use limp_scene_io::plan_mcap::{
+        TOPIC_PATH, TOPIC_PLAN_EVENTS, TOPIC_SUBGOAL, TOPIC_TPSM, plan_to_mcap_bytes,
+    };
+    use limp_scene_io::{PathLayer, PlanLayers, RunPose, TpsmLayer};
     let s = scene();
     let [nx, ny] = s.nav_grid().dims();
     let n = nx * ny;
@@ -552,6 +554,7 @@ fn plan_mcap_holds_the_scene_and_each_tpsm_and_path() {
     let layers = PlanLayers {
         tpsms: vec![TpsmLayer {
             step: 2,
+            time: 3.0,
             subgoal: "I should be near the [sofa]".into(),
             values: values.clone(),
             goal: goal.clone(),
@@ -561,6 +564,21 @@ fn plan_mcap_holds_the_scene_and_each_tpsm_and_path() {
             label: "go near sofa_1 (2.00 m)".into(),
             points: vec![[1.0, 1.0, 0.0], [3.0, 1.0, 0.0]],
         }],
+        poses: vec![
+            RunPose {
+                time: 3.0,
+                x: 1.0,
+                y: 1.0,
+                yaw: 0.0,
+            },
+            RunPose {
+                time: 5.5,
+                x: 3.0,
+                y: 1.0,
+                yaw: std::f64::consts::FRAC_PI_2,
+            },
+        ],
+        events: vec![(5.5, "step 4: pick mug_1".into())],
         plan_json: Some("{\"verified\": true}".into()),
     };
     let bytes = plan_to_mcap_bytes(&s, &layers).unwrap();
@@ -590,6 +608,19 @@ fn plan_mcap_holds_the_scene_and_each_tpsm_and_path() {
     let xs: Vec<f64> = entity.lines[0].points.iter().map(|p| p.x).collect();
     assert_eq!(xs, vec![1.0, 3.0]);
     assert!(entity.texts[0].text.starts_with("3. go near sofa_1"));
+    // The robot: the start transform at 0, then each pose at its time.
+    let tf = messages::<fx::FrameTransform>(&bytes, "/tf");
+    let times: Vec<u64> = tf.iter().map(|(t, _)| *t).collect();
+    assert_eq!(times, vec![0, 3_000_000_000, 5_500_000_000]);
+    let last = &tf[2].1;
+    assert_eq!(last.child_frame_id, "base_link");
+    assert_eq!(last.translation.as_ref().unwrap().x, 3.0);
+    let q = last.rotation.as_ref().unwrap();
+    assert!((2.0 * q.z.atan2(q.w) - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    let events = messages::<fx::Log>(&bytes, TOPIC_PLAN_EVENTS);
+    assert_eq!(events.len(), 1);
+    assert_eq!(events[0].0, 5_500_000_000);
+    assert_eq!(events[0].1.message, "step 4: pick mug_1");
     let reader = mcap::Summary::read(&bytes).unwrap().unwrap();
     let index = reader
         .metadata_indexes
@@ -607,6 +638,7 @@ fn plan_mcap_rejects_a_tpsm_of_the_wrong_size() {
     let layers = PlanLayers {
         tpsms: vec![TpsmLayer {
             step: 0,
+            time: 0.0,
             subgoal: String::new(),
             values: vec![0; 7],
             goal: vec![false; 7],

@@ -1,9 +1,10 @@
 //! `limp plan`, the main job: instruction -> CRD-LTL (offline translator by default, the
 //! LLM, a baseline, or a given `--ltl`) -> task automaton -> grounded referents -> TPSMs
 //! and FMT* paths -> a verified plan, written as plan JSON (`--output`), a top-down SVG
-//! (`--svg`), a plan MCAP with every TPSM for Foxglove (`--mcap-out`) and summarised on
-//! stdout. The pipeline is `limp_pipeline`'s; this is its shell. Exit 1 when no plan
-//! exists (the reason names the failing subgoal), 2 on bad input.
+//! (`--svg`), a plan MCAP with every TPSM and the robot moving along the path for
+//! Foxglove (`--mcap-out`) and summarised on stdout. The pipeline is `limp_pipeline`'s;
+//! this is its shell. Exit 1 when no plan exists (the reason names the failing subgoal),
+//! 2 on bad input.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -52,8 +53,8 @@ pub struct Args {
     /// Write a top-down SVG of the plan here (atomically).
     #[arg(long)]
     svg: Option<PathBuf>,
-    /// Write a plan MCAP here (atomically): the scene, each navigation step's TPSM and
-    /// the path, for Foxglove (`docs/scene-mcap.md`).
+    /// Write a plan MCAP here (atomically): the scene, each navigation step's TPSM, the
+    /// path and the robot moving along it, for Foxglove (`docs/scene-mcap.md`).
     #[arg(long)]
     mcap_out: Option<PathBuf>,
     /// θ: `near[x]` holds within this many metres of x, in the plane (more than 0, at
