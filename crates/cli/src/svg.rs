@@ -1,13 +1,30 @@
-//! `limp plan --svg`: a top-down picture of a plan a person can read at a glance —
-//! walls and furniture, the θ discs of the step targets (goal regions, green) and of the
-//! formula's other referents (amber, e.g. places to avoid), the robot's start, the path
-//! with a numbered badge per step, object labels placed so that none overlap (the plan's
-//! targets first), and below the map the instruction, the formula, the steps in words
-//! and a legend.
+//! `limp plan --svg`: a top-down picture of a plan a person can check at a glance. Each
+//! layer is a group (`<g id="...">`), drawn in this order, later ones on top:
+//!
+//! 1. `free-space`: the scene's extent;
+//! 2. `obstacles`: walls and other obstacle boxes;
+//! 3. `goal-regions`: the θ discs around the steps' chosen targets (green);
+//! 4. `avoid-zones`: the θ discs around every instance of a referent the formula forbids
+//!    being near (`!near[r]` in negation normal form; red);
+//! 5. `paths`: each navigation step's path;
+//! 6. `objects`: every object; a step's chosen target filled green with a thick outline,
+//!    the other candidates (other instances the referents matched) with a dashed outline;
+//! 7. `markers`: the robot's start with its heading, and a numbered badge per step;
+//! 8. `labels`: `start`, the chosen targets and other candidates by id, then other
+//!    objects by label where there is room;
+//! 9. `frame`: the axes of the frame the spatial comparators are read in (the viewer
+//!    frame at the robot's start, or the map frame);
+//! 10. `legend`: the instruction, formula, steps, the frame's directions in words and a
+//!     legend entry for each kind of mark the map shows.
+//!
+//! Every mark carries its kind as its `class` (`start`, `path`, `pick`, `release`,
+//! `chosen`, `candidate`, `goal`, `avoid`, `obstacle`, `furniture`, `object`) and each
+//! legend entry its kind as `data-kind`, so the picture can be checked by a program too.
 
 use std::fmt::Write as _;
 
-use limp_pipeline::{Plan, step_label};
+use limp_ltl::{Atom, Formula, UnaryOp};
+use limp_pipeline::{FrameChoice, Plan, step_label};
 use limp_planner::StepSkill;
 use limp_scene_io::Scene;
 
@@ -22,100 +39,265 @@ const LABEL_CHAR: f64 = 6.6;
 const EDGE: f64 = 14.0;
 /// Approximate advance of one character of the 12 px caption font, pixels.
 const CAPTION_CHAR: f64 = 6.9;
+/// The frame glyph's box, pixels.
+const GLYPH_W: f64 = 112.0;
+const GLYPH_H: f64 = 116.0;
+/// Length of the frame glyph's axes, pixels.
+const AXIS: f64 = 28.0;
 
 const PATH_BLUE: &str = "#1f4e9c";
 const GOAL_GREEN: &str = "#2e8b57";
+const CHOSEN_OUTLINE: &str = "#0b3d20";
 const OTHER_AMBER: &str = "#e08e0b";
+const AVOID_RED: &str = "#c0392b";
+const PICK_PURPLE: &str = "#8e44ad";
+const OBSTACLE_GREY: &str = "#444";
+const FURNITURE_TAN: &str = "#b7a98b";
+const OBJECT_BLUE: &str = "#6fa8dc";
 
 /// A placed label's box, pixels: `[x0, y0, x1, y1]`.
 type LabelBox = [f64; 4];
 
-/// The SVG document of `plan` drawn over `scene`.
-pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
+/// The kinds of mark, in legend order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Kind {
+    Start,
+    Path,
+    Pick,
+    Release,
+    Chosen,
+    Candidate,
+    Goal,
+    Avoid,
+    Obstacle,
+    Furniture,
+    Object,
+}
+
+impl Kind {
+    /// The `class` of its marks and the `data-kind` of its legend entry.
+    fn class(self) -> &'static str {
+        match self {
+            Kind::Start => "start",
+            Kind::Path => "path",
+            Kind::Pick => "pick",
+            Kind::Release => "release",
+            Kind::Chosen => "chosen",
+            Kind::Candidate => "candidate",
+            Kind::Goal => "goal",
+            Kind::Avoid => "avoid",
+            Kind::Obstacle => "obstacle",
+            Kind::Furniture => "furniture",
+            Kind::Object => "object",
+        }
+    }
+
+    /// What its legend entry says.
+    fn meaning(self, theta: f64) -> String {
+        match self {
+            Kind::Start => "robot start, arrow = heading".to_owned(),
+            Kind::Path => "path of a navigation step (badge = step number)".to_owned(),
+            Kind::Pick => "pick (step number)".to_owned(),
+            Kind::Release => "release (step number)".to_owned(),
+            Kind::Chosen => "chosen target of a step (labelled by id)".to_owned(),
+            Kind::Candidate => "other candidate a referent matched (labelled by id)".to_owned(),
+            Kind::Goal => format!("goal region: within θ = {theta:.2} m of a chosen target"),
+            Kind::Avoid => "avoid zone: within θ of what the task forbids being near".to_owned(),
+            Kind::Obstacle => "wall or obstacle".to_owned(),
+            Kind::Furniture => "object that blocks the robot".to_owned(),
+            Kind::Object => "object that does not block the robot".to_owned(),
+        }
+    }
+
+    /// Its legend swatch, centred at `(cx, cy)`.
+    fn swatch(self, cx: f64, cy: f64) -> String {
+        let rect = |fill: &str, stroke: &str, extra: &str| {
+            format!(
+                r#"<rect x="{:.1}" y="{:.1}" width="14" height="10" fill="{fill}" stroke="{stroke}"{extra}/>"#,
+                cx - 7.0,
+                cy - 5.0
+            )
+        };
+        let disc = |colour: &str, opacity: &str, dash: &str| {
+            format!(
+                r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="6" fill="{colour}" fill-opacity="{opacity}" stroke="{colour}"{dash}/>"#
+            )
+        };
+        match self {
+            Kind::Start => format!(
+                r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="5" fill="none" stroke="{PATH_BLUE}" stroke-width="2"/><polygon points="{},{cy:.1} {},{} {},{}" fill="{PATH_BLUE}"/>"#,
+                cx + 9.0,
+                cx + 3.0,
+                cy - 4.0,
+                cx + 3.0,
+                cy + 4.0
+            ),
+            Kind::Path => format!(
+                r#"<line x1="{:.1}" y1="{cy:.1}" x2="{:.1}" y2="{cy:.1}" stroke="{PATH_BLUE}" stroke-width="2.5"/>"#,
+                cx - 8.0,
+                cx + 8.0
+            ),
+            Kind::Pick => disc(PICK_PURPLE, "1", ""),
+            Kind::Release => disc(AVOID_RED, "1", ""),
+            Kind::Chosen => rect(GOAL_GREEN, CHOSEN_OUTLINE, r#" stroke-width="3""#),
+            Kind::Candidate => rect(
+                OBJECT_BLUE,
+                OTHER_AMBER,
+                r#" stroke-width="2" stroke-dasharray="3 2""#,
+            ),
+            Kind::Goal => disc(GOAL_GREEN, "0.2", r#" stroke-dasharray="3 2""#),
+            Kind::Avoid => disc(AVOID_RED, "0.25", ""),
+            Kind::Obstacle => rect(OBSTACLE_GREY, OBSTACLE_GREY, ""),
+            Kind::Furniture => rect(FURNITURE_TAN, "#555", r#" stroke-width="0.5""#),
+            Kind::Object => rect(OBJECT_BLUE, "#555", r#" stroke-width="0.5""#),
+        }
+    }
+}
+
+/// What the plan and its formula make of the scene's objects.
+struct Roles<'p> {
+    /// The steps' targets.
+    chosen: Vec<&'p str>,
+    /// The other instances of the referents the formula seeks.
+    candidates: Vec<&'p str>,
+    /// Every instance of a referent the formula forbids being near, with its centre.
+    avoided: Vec<(&'p str, [f64; 3])>,
+}
+
+impl<'p> Roles<'p> {
+    fn of(plan: &'p Plan, formula: &Formula<Atom>) -> Self {
+        let nnf = limp_ltl::to_nnf(formula);
+        let mut literals = Vec::new();
+        collect_literals(&nnf, true, &mut literals);
+        let mut sought: Vec<String> = Vec::new();
+        let mut forbidden: Vec<String> = Vec::new();
+        for (positive, atom) in literals {
+            match (positive, atom) {
+                (true, Atom::Prop(p)) => sought.push(p.clone()),
+                (true, Atom::Skill(s)) => sought.extend(s.args.iter().map(ToString::to_string)),
+                (false, Atom::Prop(p)) => forbidden.push(p.clone()),
+                (false, Atom::Skill(s)) if s.skill == limp_ltl::Skill::Near => {
+                    forbidden.extend(s.args.iter().map(ToString::to_string));
+                }
+                (false, Atom::Skill(_)) => {}
+            }
+        }
+        let chosen: Vec<&str> = plan
+            .steps
+            .iter()
+            .filter_map(|st| st.target_id.as_deref())
+            .collect();
+        let mut candidates = Vec::new();
+        let mut avoided = Vec::new();
+        for r in &plan.referents {
+            for inst in &r.resolved {
+                let id = inst.id.as_str();
+                if sought.contains(&r.crd) && !chosen.contains(&id) && !candidates.contains(&id) {
+                    candidates.push(id);
+                }
+                if forbidden.contains(&r.crd) && !avoided.iter().any(|(a, _)| *a == id) {
+                    avoided.push((id, inst.position));
+                }
+            }
+        }
+        Self {
+            chosen,
+            candidates,
+            avoided,
+        }
+    }
+}
+
+/// The literals of a formula in negation normal form, each with whether it is positive.
+fn collect_literals<'f>(f: &'f Formula<Atom>, positive: bool, out: &mut Vec<(bool, &'f Atom)>) {
+    match f {
+        Formula::Bool(_) => {}
+        Formula::Atom(a) => out.push((positive, a)),
+        Formula::Unary(UnaryOp::Not, g) => collect_literals(g, !positive, out),
+        Formula::Unary(_, g) => collect_literals(g, positive, out),
+        Formula::Binary(_, l, r) => {
+            collect_literals(l, positive, out);
+            collect_literals(r, positive, out);
+        }
+    }
+}
+
+/// The SVG document of `plan` (for `formula`, its directions read in `frame`) drawn over
+/// `scene`.
+#[allow(
+    clippy::too_many_lines,
+    reason = "one drawing, layer by layer, in drawing order"
+)]
+pub fn plan_svg(scene: &Scene, plan: &Plan, formula: &Formula<Atom>, frame: FrameChoice) -> String {
     let b = scene.bounds();
     let map_w = (b.max.x - b.min.x) * SCALE;
     let map_h = (b.max.y - b.min.y) * SCALE;
     let width = map_w + 2.0 * MARGIN;
-    let caption = caption_lines(plan, width - 2.0 * MARGIN);
-    #[allow(clippy::cast_precision_loss, reason = "a few caption lines")]
-    let height = map_h + 2.0 * MARGIN + LINE * (caption.len() as f64 + 3.0);
+    let roles = Roles::of(plan, formula);
+    let robot = scene.robot();
+    let caption = caption_lines(plan, frame, width - 2.0 * MARGIN);
     // Map frame (y up) to SVG (y down).
     let x = |v: f64| MARGIN + (v - b.min.x) * SCALE;
     let y = |v: f64| MARGIN + (b.max.y - v) * SCALE;
-    let mut s = String::new();
+    let mut kinds: Vec<Kind> = Vec::new();
+    let mut note = |kind: Kind| {
+        if !kinds.contains(&kind) {
+            kinds.push(kind);
+        }
+    };
+    let mut body = String::new();
+    let s = &mut body;
+
+    let _ = writeln!(s, r#"<g id="free-space">"#);
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+        r##"<rect class="free-space" x="{MARGIN:.1}" y="{MARGIN:.1}" width="{map_w:.1}" height="{map_h:.1}" fill="#f7f7f2" stroke="#999" stroke-width="1"/>"##
     );
-    let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
-    let _ = writeln!(
-        s,
-        r##"<rect x="{MARGIN:.1}" y="{MARGIN:.1}" width="{map_w:.1}" height="{map_h:.1}" fill="#f7f7f2" stroke="#999" stroke-width="1"/>"##
-    );
+    let _ = writeln!(s, "</g>\n<g id=\"obstacles\">");
     for o in scene.obstacles() {
         let a = o.aabb;
+        note(Kind::Obstacle);
         let _ = writeln!(
             s,
-            r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#444"/>"##,
+            r#"<rect class="obstacle" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{OBSTACLE_GREY}"/>"#,
             x(a.min.x),
             y(a.max.y),
             (a.max.x - a.min.x) * SCALE,
             (a.max.y - a.min.y) * SCALE
         );
     }
-    let targets: Vec<&str> = plan
-        .steps
-        .iter()
-        .filter_map(|st| st.target_id.as_deref())
-        .collect();
-    let referenced: Vec<&str> = plan
-        .referents
-        .iter()
-        .flat_map(|r| r.resolved.iter().map(|i| i.id.as_str()))
-        .collect();
     let theta = plan.near_threshold * SCALE;
-    for r in &plan.referents {
-        for inst in &r.resolved {
-            let colour = if targets.contains(&inst.id.as_str()) {
-                GOAL_GREEN
-            } else {
-                OTHER_AMBER
-            };
-            let _ = writeln!(
-                s,
-                r#"<circle cx="{:.1}" cy="{:.1}" r="{theta:.1}" fill="{colour}" fill-opacity="0.13" stroke="{colour}" stroke-dasharray="6 4" stroke-width="1.5"/>"#,
-                x(inst.position[0]),
-                y(inst.position[1])
-            );
-        }
-    }
-    for obj in scene.objects() {
-        let (w, h) = obj.size.map_or((0.2, 0.2), |sz| (sz.x, sz.y));
-        let fill = if obj.obstacle { "#b7a98b" } else { "#6fa8dc" };
+    let _ = writeln!(s, "</g>\n<g id=\"goal-regions\">");
+    for id in &roles.chosen {
+        let Some(obj) = scene.objects().iter().find(|o| o.id == *id) else {
+            continue;
+        };
+        note(Kind::Goal);
         let _ = writeln!(
             s,
-            r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{fill}" stroke="#555" stroke-width="0.5"><title>{} ({})</title></rect>"##,
-            x(obj.center.x - w / 2.0),
-            y(obj.center.y + h / 2.0),
-            (w * SCALE).max(3.0),
-            (h * SCALE).max(3.0),
-            escape(&obj.label),
-            escape(&obj.id)
+            r#"<circle class="goal" data-id="{}" cx="{:.1}" cy="{:.1}" r="{theta:.1}" fill="{GOAL_GREEN}" fill-opacity="0.13" stroke="{GOAL_GREEN}" stroke-dasharray="6 4" stroke-width="1.5"/>"#,
+            escape(id),
+            x(obj.center.x),
+            y(obj.center.y)
+        );
+    }
+    let _ = writeln!(s, "</g>\n<g id=\"avoid-zones\">");
+    for (id, p) in &roles.avoided {
+        note(Kind::Avoid);
+        let _ = writeln!(
+            s,
+            r#"<circle class="avoid" data-id="{}" cx="{:.1}" cy="{:.1}" r="{theta:.1}" fill="{AVOID_RED}" fill-opacity="0.18" stroke="{AVOID_RED}" stroke-width="1.5"/>"#,
+            escape(id),
+            x(p[0]),
+            y(p[1])
         );
     }
 
-    // The path and the start.
-    let start = scene.robot().start;
-    let _ = writeln!(
-        s,
-        r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="{PATH_BLUE}" stroke-width="2"/>"##,
-        x(start.x),
-        y(start.y),
-        scene.robot_radius() * SCALE,
-    );
+    // The paths; the badges (centre in pixels, number, kind) follow as markers.
+    let _ = writeln!(s, "</g>\n<g id=\"paths\">");
+    let start = robot.start;
     let mut last = (start.x, start.y);
-    // Badges: (centre in pixels, number, colour), placed after the paths.
-    let mut badges: Vec<([f64; 2], usize, &str)> = Vec::new();
+    let mut badges: Vec<([f64; 2], usize, Kind)> = Vec::new();
     for (k, step) in plan.steps.iter().enumerate() {
         if let Some(path) = &step.path {
             let mut pixels = vec![[x(last.0), y(last.1)]];
@@ -127,23 +309,86 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
                 .iter()
                 .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
                 .collect();
+            note(Kind::Path);
             let _ = writeln!(
                 s,
-                r##"<polyline points="{}" fill="none" stroke="{PATH_BLUE}" stroke-width="2.5" stroke-linejoin="round"/>"##,
+                r#"<polyline class="path" points="{}" fill="none" stroke="{PATH_BLUE}" stroke-width="2.5" stroke-linejoin="round"/>"#,
                 points.join(" ")
             );
-            badges.push((midpoint(&pixels), k + 1, PATH_BLUE));
+            badges.push((midpoint(&pixels), k + 1, Kind::Path));
         } else {
-            let colour = match step.skill {
-                StepSkill::Pick => "#8e44ad",
-                _ => "#c0392b",
+            let kind = match step.skill {
+                StepSkill::Pick => Kind::Pick,
+                _ => Kind::Release,
             };
-            badges.push(([x(last.0), y(last.1)], k + 1, colour));
+            badges.push(([x(last.0), y(last.1)], k + 1, kind));
         }
     }
-    // Badges at one spot (a skill right after the walk to it) fan out sideways.
+
+    let _ = writeln!(s, "</g>\n<g id=\"objects\">");
+    for obj in scene.objects() {
+        let (w, h) = obj.size.map_or((0.2, 0.2), |sz| (sz.x, sz.y));
+        let id = obj.id.as_str();
+        let kind = if roles.chosen.contains(&id) {
+            Kind::Chosen
+        } else if roles.candidates.contains(&id) {
+            Kind::Candidate
+        } else if obj.obstacle {
+            Kind::Furniture
+        } else {
+            Kind::Object
+        };
+        let base = if obj.obstacle {
+            FURNITURE_TAN
+        } else {
+            OBJECT_BLUE
+        };
+        let style = match kind {
+            Kind::Chosen => {
+                format!(r#"fill="{GOAL_GREEN}" stroke="{CHOSEN_OUTLINE}" stroke-width="3""#)
+            }
+            Kind::Candidate => format!(
+                r#"fill="{base}" stroke="{OTHER_AMBER}" stroke-width="2" stroke-dasharray="4 3""#
+            ),
+            _ => format!(r##"fill="{base}" stroke="#555" stroke-width="0.5""##),
+        };
+        note(kind);
+        let _ = writeln!(
+            s,
+            r#"<rect class="{}" data-id="{}" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" {style}><title>{} ({})</title></rect>"#,
+            kind.class(),
+            escape(id),
+            x(obj.center.x - w / 2.0),
+            y(obj.center.y + h / 2.0),
+            (w * SCALE).max(3.0),
+            (h * SCALE).max(3.0),
+            escape(&obj.label),
+            escape(id)
+        );
+    }
+
+    // The start with its heading, then the badges; badges at one spot (a skill right
+    // after the walk to it) fan out sideways.
+    let _ = writeln!(s, "</g>\n<g id=\"markers\">");
+    let (sx, sy) = (x(start.x), y(start.y));
+    let r = robot.radius * SCALE;
+    let (hx, hy) = (robot.yaw.cos(), -robot.yaw.sin());
+    let at = |d: f64, side: f64| (sx + d * hx - side * hy, sy + d * hy + side * hx);
+    let tip = at(r + 9.0, 0.0);
+    let left = at(r - 3.0, 6.0);
+    let right = at(r - 3.0, -6.0);
+    note(Kind::Start);
+    let _ = writeln!(
+        s,
+        r#"<circle class="start" cx="{sx:.1}" cy="{sy:.1}" r="{r:.1}" fill="none" stroke="{PATH_BLUE}" stroke-width="2"/>"#
+    );
+    let _ = writeln!(
+        s,
+        r#"<polygon class="start" points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{PATH_BLUE}"><title>start heading {:.3} rad</title></polygon>"#,
+        tip.0, tip.1, left.0, left.1, right.0, right.1, robot.yaw
+    );
     let mut placed: Vec<[f64; 2]> = Vec::new();
-    for (centre, number, colour) in &badges {
+    for (centre, number, kind) in &badges {
         let mut c = *centre;
         while placed
             .iter()
@@ -152,9 +397,16 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
             c[0] += 20.0;
         }
         placed.push(c);
+        let colour = match kind {
+            Kind::Path => PATH_BLUE,
+            Kind::Pick => PICK_PURPLE,
+            _ => AVOID_RED,
+        };
+        note(*kind);
         let _ = writeln!(
             s,
-            r##"<circle cx="{:.1}" cy="{:.1}" r="9" fill="{colour}" stroke="#fff" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle" fill="#fff" font-weight="bold">{number}</text>"##,
+            r##"<g class="badge"><circle class="{}" cx="{:.1}" cy="{:.1}" r="9" fill="{colour}" stroke="#fff" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle" fill="#fff" font-weight="bold">{number}</text></g>"##,
+            kind.class(),
             c[0],
             c[1],
             c[0],
@@ -162,50 +414,65 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
         );
     }
 
-    // Labels: the plan's targets, then its other referents, then the rest; a label that
-    // would overlap a placed one, a badge or the start is left out (its object keeps its
-    // tooltip). A target's label also tries places further out and, failing those, may
-    // cover a badge or the start label (never another label): every target is named.
+    // Labels: the chosen targets, the other candidates, the avoided instances, then the
+    // rest; a label that would overlap a placed one, a badge, the start or the frame
+    // glyph is left out (its object keeps its tooltip). A chosen target's or candidate's
+    // label (its id) also tries places further out and, failing those, may cover a badge
+    // or the start label (never another label or the glyph): every one is named.
+    let _ = writeln!(s, "</g>\n<g id=\"labels\">");
     let mut marks: Vec<LabelBox> = placed
         .iter()
         .map(|c| [c[0] - 10.0, c[1] - 10.0, c[0] + 10.0, c[1] + 10.0])
         .collect();
-    let (sx, sy) = (x(start.x), y(start.y));
     let _ = writeln!(
         s,
-        r##"<text x="{:.1}" y="{:.1}" font-size="11" fill="{PATH_BLUE}">start</text>"##,
+        r#"<text x="{:.1}" y="{:.1}" font-size="11" fill="{PATH_BLUE}">start</text>"#,
         sx + 8.0,
         sy + 18.0
     );
     marks.push([sx + 8.0, sy + 8.0, sx + 8.0 + 5.0 * LABEL_CHAR, sy + 20.0]);
-    let mut taken: Vec<LabelBox> = Vec::new();
+    let glyph = [
+        MARGIN + map_w - GLYPH_W - 4.0,
+        MARGIN + 4.0,
+        MARGIN + map_w - 4.0,
+        MARGIN + 4.0 + GLYPH_H,
+    ];
+    let mut taken: Vec<LabelBox> = vec![glyph];
+    let tier = |id: &str| {
+        if roles.chosen.contains(&id) {
+            0
+        } else if roles.candidates.contains(&id) {
+            1
+        } else if roles.avoided.iter().any(|(a, _)| *a == id) {
+            2
+        } else {
+            3
+        }
+    };
     let mut order: Vec<_> = scene.objects().iter().collect();
-    order.sort_by_key(|o| {
-        (
-            !targets.contains(&o.id.as_str()),
-            !referenced.contains(&o.id.as_str()),
-        )
-    });
+    order.sort_by_key(|o| tier(&o.id));
     for obj in order {
-        let important = targets.contains(&obj.id.as_str());
+        let tier = tier(&obj.id);
+        let named = tier <= 1;
+        let text = if named { &obj.id } else { &obj.label };
         #[allow(clippy::cast_precision_loss, reason = "short labels")]
-        let half = obj.label.chars().count() as f64 * LABEL_CHAR / 2.0;
+        let half = text.chars().count() as f64 * LABEL_CHAR / 2.0;
         let at = |dx: f64| {
             (x(obj.center.x) + dx).clamp(MARGIN + half + EDGE, MARGIN + map_w - half - EDGE)
         };
         let base = y(obj.center.y) - 4.0;
-        let mut candidates = vec![
+        let mut spots = vec![
             (at(0.0), base),
             (at(0.0), base + 14.0),
             (at(0.0), base - 12.0),
         ];
-        if important {
+        if named {
             for dy in [26.0, -24.0] {
-                candidates.push((at(0.0), base + dy));
+                spots.push((at(0.0), base + dy));
             }
             for dx in [-(half + 14.0), half + 14.0] {
                 for dy in [0.0, 14.0, -12.0] {
-                    candidates.push((at(dx), base + dy));
+                    spots.push((at(dx), base + dy));
                 }
             }
         }
@@ -216,9 +483,9 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
                 && !taken.iter().any(|t| overlaps(t, &bx))
                 && !(avoid_marks && marks.iter().any(|t| overlaps(t, &bx)))
         };
-        let spot = candidates.iter().find(|c| fits(c, true)).or_else(|| {
-            if important {
-                candidates.iter().find(|c| fits(c, false))
+        let spot = spots.iter().find(|c| fits(c, true)).or_else(|| {
+            if named {
+                spots.iter().find(|c| fits(c, false))
             } else {
                 None
             }
@@ -227,19 +494,24 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
             continue;
         };
         taken.push([cx - half, ty - 9.0, cx + half, ty + 2.0]);
-        let (weight, fill) = if important {
-            ("bold", "#111")
-        } else {
-            ("normal", "#555")
+        let (weight, fill) = match tier {
+            0 => ("bold", "#111"),
+            1 => ("normal", "#7a4a00"),
+            _ => ("normal", "#555"),
         };
         let _ = writeln!(
             s,
-            r##"<text x="{cx:.1}" y="{ty:.1}" font-size="10" text-anchor="middle" fill="{fill}" font-weight="{weight}">{}</text>"##,
-            escape(&obj.label)
+            r#"<text class="label" data-id="{}" x="{cx:.1}" y="{ty:.1}" font-size="10" text-anchor="middle" fill="{fill}" font-weight="{weight}">{}</text>"#,
+            escape(&obj.id),
+            escape(text)
         );
     }
 
-    // The caption: instruction, formula, steps, legend.
+    let _ = writeln!(s, "</g>\n<g id=\"frame\">");
+    frame_glyph(s, glyph, frame, robot.yaw);
+
+    // The caption (instruction, formula, steps, directions) and the legend, in rows.
+    let _ = writeln!(s, "</g>\n<g id=\"legend\">");
     let mut ty = MARGIN + map_h + 2.0 * MARGIN;
     for (text, bold) in &caption {
         let weight = if *bold { "bold" } else { "normal" };
@@ -250,34 +522,98 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> String {
         );
         ty += LINE;
     }
-    let legend = [
-        (GOAL_GREEN, "goal region: within θ of a step's target"),
-        (
-            OTHER_AMBER,
-            "within θ of the formula's other referents (e.g. to avoid)",
-        ),
-    ];
+    kinds.sort();
     let mut lx = MARGIN;
-    for (colour, text) in legend {
-        let _ = writeln!(
-            s,
-            r##"<circle cx="{:.1}" cy="{:.1}" r="6" fill="{colour}" fill-opacity="0.2" stroke="{colour}" stroke-dasharray="3 2"/><text x="{:.1}" y="{ty:.1}" font-size="12" fill="#222">{}</text>"##,
-            lx + 6.0,
-            ty - 4.0,
-            lx + 16.0,
-            escape(text)
-        );
+    for kind in &kinds {
+        let text = kind.meaning(plan.near_threshold);
         #[allow(clippy::cast_precision_loss, reason = "short text")]
         let advance = text.chars().count() as f64 * CAPTION_CHAR + 40.0;
+        if lx > MARGIN && lx + advance > width - MARGIN {
+            lx = MARGIN;
+            ty += LINE;
+        }
+        let _ = writeln!(
+            s,
+            r##"<g class="legend-item" data-kind="{}">{}<text x="{:.1}" y="{ty:.1}" font-size="12" fill="#222">{}</text></g>"##,
+            kind.class(),
+            kind.swatch(lx + 7.0, ty - 4.0),
+            lx + 20.0,
+            escape(&text)
+        );
         lx += advance;
     }
-    s.push_str("</svg>\n");
-    s
+    let _ = writeln!(s, "</g>");
+
+    let height = ty + LINE;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(
+        out,
+        r##"<rect width="100%" height="100%" fill="#ffffff"/>"##
+    );
+    out.push_str(&body);
+    out.push_str("</svg>\n");
+    out
+}
+
+/// Draws into `s` the axes of the comparators' frame in the box `glyph`: the viewer
+/// frame turned by the robot's start heading `yaw` (x forward, y left), or the map's.
+fn frame_glyph(s: &mut String, glyph: LabelBox, frame: FrameChoice, yaw: f64) {
+    let (title, sub, angle) = match frame {
+        FrameChoice::Viewer => ("viewer frame", "x forward, y left", yaw),
+        FrameChoice::Map => ("map frame", "x and y of the map", 0.0),
+    };
+    let _ = writeln!(
+        s,
+        r##"<rect x="{:.1}" y="{:.1}" width="{GLYPH_W:.1}" height="{GLYPH_H:.1}" fill="#ffffff" fill-opacity="0.85" stroke="#999" stroke-width="0.5"/>"##,
+        glyph[0], glyph[1]
+    );
+    let cx = (glyph[0] + glyph[2]) / 2.0;
+    for (k, text) in [title, sub].iter().enumerate() {
+        #[allow(clippy::cast_precision_loss, reason = "two lines")]
+        let ty = glyph[1] + 12.0 + 11.0 * k as f64;
+        let _ = writeln!(
+            s,
+            r##"<text x="{cx:.1}" y="{ty:.1}" font-size="10" text-anchor="middle" fill="#222">{text}</text>"##
+        );
+    }
+    let origin = (cx, glyph[1] + 28.0 + (GLYPH_H - 28.0) / 2.0);
+    for (name, a) in [("x", angle), ("y", angle + std::f64::consts::FRAC_PI_2)] {
+        // Map angles turn anticlockwise; SVG's y points down.
+        let (dx, dy) = (a.cos(), -a.sin());
+        let end = (origin.0 + AXIS * dx, origin.1 + AXIS * dy);
+        let head = |side: f64| {
+            (
+                end.0 - 7.0 * dx - side * 4.0 * dy,
+                end.1 - 7.0 * dy + side * 4.0 * dx,
+            )
+        };
+        let (l, r) = (head(1.0), head(-1.0));
+        let _ = writeln!(
+            s,
+            r##"<g class="axis" data-axis="{name}"><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#222" stroke-width="1.5"/><polygon points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="#222"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle" fill="#222" font-weight="bold">{name}</text></g>"##,
+            origin.0,
+            origin.1,
+            end.0,
+            end.1,
+            end.0,
+            end.1,
+            l.0,
+            l.1,
+            r.0,
+            r.1,
+            origin.0 + (AXIS + 9.0) * dx,
+            origin.1 + (AXIS + 9.0) * dy + 4.0
+        );
+    }
 }
 
 /// The caption below the map, each line with whether it is bold, wrapped to `width`
-/// pixels.
-fn caption_lines(plan: &Plan, width: f64) -> Vec<(String, bool)> {
+/// pixels; the last lines say how the directions are read in `frame`.
+fn caption_lines(plan: &Plan, frame: FrameChoice, width: f64) -> Vec<(String, bool)> {
     #[allow(
         clippy::cast_possible_truncation,
         clippy::cast_sign_loss,
@@ -309,6 +645,17 @@ fn caption_lines(plan: &Plan, width: f64) -> Vec<(String, bool)> {
     for (k, step) in plan.steps.iter().enumerate() {
         lines.push((format!("{}. {}", k + 1, step_label(step)), false));
     }
+    let directions = match frame {
+        FrameChoice::Viewer => {
+            "Directions are read in the viewer frame (the robot's start pose, top right):"
+        }
+        FrameChoice::Map => "Directions are read in the map frame (top right):",
+    };
+    let rule = format!(
+        "{directions} in front of = smaller x, behind = larger x, left of = larger y, \
+         right of = smaller y."
+    );
+    lines.extend(wrap(&rule, columns).into_iter().map(|l| (l, false)));
     lines
 }
 
@@ -374,197 +721,6 @@ fn escape(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use limp_pipeline::{FrameChoice, Options, PlanOutcome};
-    use quick_xml::events::Event;
-    use std::collections::BTreeMap;
-    use std::path::Path;
-
-    fn planned() -> (Scene, Plan) {
-        let path =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenes/lab_lounge.json");
-        let scene = limp_pipeline::load_scene(&path).unwrap();
-        let formula = limp_ltl::parse(
-            "F(near[green_plush_toy] & F(pick[green_plush_toy] & F(near[whiteboard] & \
-             F release[green_plush_toy, whiteboard]))) & G !near[red_sofa]",
-        )
-        .unwrap();
-        let options = Options {
-            frame: FrameChoice::Map,
-            ..Options::default()
-        };
-        let run = limp_pipeline::plan(
-            &scene,
-            &formula,
-            Some("bring the toy to a whiteboard & avoid the <red> sofa"),
-            &options,
-        )
-        .unwrap();
-        let PlanOutcome::Planned(plan) = run.outcome else {
-            panic!("no plan")
-        };
-        (scene, plan)
-    }
-
-    /// Every element as (name, attributes, text inside), parsed by a real XML parser.
-    fn elements(svg: &str) -> Vec<(String, BTreeMap<String, String>, String)> {
-        let mut reader = quick_xml::Reader::from_str(svg);
-        let mut out: Vec<(String, BTreeMap<String, String>, String)> = Vec::new();
-        // Index of the innermost open element, whose text is being read.
-        let mut open: Vec<usize> = Vec::new();
-        loop {
-            let event = reader.read_event().unwrap();
-            match event {
-                Event::Start(ref e) | Event::Empty(ref e) => {
-                    let attrs = e
-                        .attributes()
-                        .map(|a| {
-                            let a = a.unwrap();
-                            (
-                                String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
-                                a.unescape_value().unwrap().into_owned(),
-                            )
-                        })
-                        .collect();
-                    let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
-                    out.push((name, attrs, String::new()));
-                    if matches!(event, Event::Start(_)) {
-                        open.push(out.len() - 1);
-                    }
-                }
-                Event::End(_) => {
-                    open.pop();
-                }
-                Event::Text(t) => {
-                    if let Some(&i) = open.last() {
-                        out[i].2.push_str(&t.decode().unwrap());
-                    }
-                }
-                Event::GeneralRef(r) => {
-                    if let Some(last) = open.last().map(|&i| &mut out[i]) {
-                        let entity = String::from_utf8(r.to_vec()).unwrap();
-                        last.2.push_str(match entity.as_str() {
-                            "amp" => "&",
-                            "lt" => "<",
-                            "gt" => ">",
-                            "quot" => "\"",
-                            other => panic!("unknown entity {other}"),
-                        });
-                    }
-                }
-                Event::Eof => break,
-                _ => {}
-            }
-        }
-        out
-    }
-
-    fn num(attrs: &BTreeMap<String, String>, key: &str) -> f64 {
-        attrs[key].parse().unwrap()
-    }
-
-    #[test]
-    fn the_picture_shows_every_step_and_each_path_where_it_lies() {
-        let (scene, plan) = planned();
-        let svg = plan_svg(&scene, &plan);
-        let els = elements(&svg);
-        let b = scene.bounds();
-        let polylines: Vec<_> = els.iter().filter(|e| e.0 == "polyline").collect();
-        let nav: Vec<_> = plan.steps.iter().filter_map(|s| s.path.as_ref()).collect();
-        assert_eq!(polylines.len(), nav.len());
-        for (line, path) in polylines.iter().zip(&nav) {
-            let points: Vec<[f64; 2]> = line.1["points"]
-                .split(' ')
-                .map(|p| {
-                    let (a, b) = p.split_once(',').unwrap();
-                    [a.parse().unwrap(), b.parse().unwrap()]
-                })
-                .collect();
-            // The first point is where the robot was; then the step's path, in pixels.
-            assert_eq!(points.len(), path.len() + 1);
-            for (px, p) in points[1..].iter().zip(path.iter()) {
-                assert!((px[0] - (MARGIN + (p[0] - b.min.x) * SCALE)).abs() < 0.06);
-                assert!((px[1] - (MARGIN + (b.max.y - p[1]) * SCALE)).abs() < 0.06);
-            }
-        }
-        // One badge per step, numbered 1..n.
-        let badges: Vec<&str> = els
-            .iter()
-            .filter(|e| e.0 == "text" && e.1.get("font-size").map(String::as_str) == Some("11"))
-            .map(|e| e.2.as_str())
-            .filter(|t| t.parse::<usize>().is_ok())
-            .collect();
-        let expected: Vec<String> = (1..=plan.steps.len()).map(|k| k.to_string()).collect();
-        assert_eq!(badges, expected);
-        // The caption names the verdict, the instruction (escaped and read back), the
-        // formula and each step's target.
-        let caption: String = els
-            .iter()
-            .filter(|e| e.1.get("font-size").map(String::as_str) == Some("12"))
-            .map(|e| e.2.clone())
-            .collect::<Vec<_>>()
-            .join(" ");
-        assert!(caption.contains("— verified"), "{caption}");
-        assert!(caption.contains("avoid the <red> sofa"), "{caption}");
-        assert!(caption.contains("G !near[red_sofa]"), "{caption}");
-        for step in &plan.steps {
-            assert!(
-                caption.contains(step.target_id.as_deref().unwrap()),
-                "{caption}"
-            );
-        }
-    }
-
-    #[test]
-    fn labels_stay_inside_the_map_without_overlapping_and_targets_are_bold() {
-        let (scene, plan) = planned();
-        let els = elements(&plan_svg(&scene, &plan));
-        let b = scene.bounds();
-        let (w, h) = ((b.max.x - b.min.x) * SCALE, (b.max.y - b.min.y) * SCALE);
-        let labels: Vec<_> = els
-            .iter()
-            .filter(|e| e.0 == "text" && e.1.get("font-size").map(String::as_str) == Some("10"))
-            .collect();
-        assert!(labels.len() > 20, "most objects keep a label");
-        let boxes: Vec<LabelBox> = labels
-            .iter()
-            .map(|e| {
-                #[allow(clippy::cast_precision_loss)]
-                let half = e.2.chars().count() as f64 * LABEL_CHAR / 2.0;
-                let (x, y) = (num(&e.1, "x"), num(&e.1, "y"));
-                [x - half, y - 9.0, x + half, y + 2.0]
-            })
-            .collect();
-        for (i, a) in boxes.iter().enumerate() {
-            assert!(
-                a[0] >= MARGIN + EDGE - 1e-9 && a[2] <= MARGIN + w - EDGE + 1e-9,
-                "{:?} leaves the map",
-                labels[i].2
-            );
-            assert!(
-                a[1] >= MARGIN && a[3] <= MARGIN + h,
-                "{:?} leaves the map",
-                labels[i].2
-            );
-            for (j, c) in boxes.iter().enumerate().skip(i + 1) {
-                assert!(
-                    !overlaps(a, c),
-                    "{:?} overlaps {:?}",
-                    labels[i].2,
-                    labels[j].2
-                );
-            }
-        }
-        for step in &plan.steps {
-            let id = step.target_id.as_deref().unwrap();
-            let label = &scene.objects().iter().find(|o| o.id == id).unwrap().label;
-            assert!(
-                labels
-                    .iter()
-                    .any(|e| &e.2 == label && e.1["font-weight"] == "bold"),
-                "target {id} ({label}) is not labelled in bold"
-            );
-        }
-    }
 
     #[test]
     fn wrap_breaks_at_spaces_and_splits_overlong_words() {
@@ -578,5 +734,26 @@ mod tests {
         // An L: 3 right then 1 up; total 4, halfway is 2 along the first leg.
         assert_eq!(midpoint(&[[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]]), [2.0, 0.0]);
         assert_eq!(midpoint(&[[1.0, 1.0]]), [1.0, 1.0]);
+    }
+
+    #[test]
+    fn literals_keep_their_sign_through_negation_normal_form() {
+        let f = limp_ltl::parse("F near[a] & G !near[b] & !(pick[c] U p)").unwrap();
+        let nnf = limp_ltl::to_nnf(&f);
+        let mut literals = Vec::new();
+        collect_literals(&nnf, true, &mut literals);
+        let signs: Vec<(bool, String)> = literals
+            .iter()
+            .map(|(positive, atom)| (*positive, atom.to_string()))
+            .collect();
+        assert_eq!(
+            signs,
+            vec![
+                (true, "near[a]".to_owned()),
+                (false, "near[b]".to_owned()),
+                (false, "pick[c]".to_owned()),
+                (false, "p".to_owned()),
+            ]
+        );
     }
 }

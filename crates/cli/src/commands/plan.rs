@@ -109,7 +109,10 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if let Some(path) = &args.svg {
-        write_atomic(path, crate::svg::plan_svg(&scene, &plan).as_bytes())?;
+        write_atomic(
+            path,
+            crate::svg::plan_svg(&scene, &plan, &formula, options.frame).as_bytes(),
+        )?;
     }
     let mut stdout = std::io::stdout().lock();
     write_summary(&mut stdout, &plan)?;
