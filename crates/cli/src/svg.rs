@@ -222,329 +222,45 @@ fn collect_literals<'f>(f: &'f Formula<Atom>, positive: bool, out: &mut Vec<(boo
     }
 }
 
+/// A badge: its centre in pixels, its step number (1-based) and the step's kind.
+type Badge = ([f64; 2], usize, Kind);
+
 /// The SVG document of `plan` (for `formula`, its directions read in `frame`) drawn over
 /// `scene`.
-#[allow(
-    clippy::too_many_lines,
-    reason = "one drawing, layer by layer, in drawing order"
-)]
 pub fn plan_svg(scene: &Scene, plan: &Plan, formula: &Formula<Atom>, frame: FrameChoice) -> String {
-    let b = scene.bounds();
-    let map_w = (b.max.x - b.min.x) * SCALE;
-    let map_h = (b.max.y - b.min.y) * SCALE;
-    let width = map_w + 2.0 * MARGIN;
     let roles = Roles::of(plan, formula);
-    let robot = scene.robot();
-    let caption = caption_lines(plan, frame, width - 2.0 * MARGIN);
-    // Map frame (y up) to SVG (y down).
-    let x = |v: f64| MARGIN + (v - b.min.x) * SCALE;
-    let y = |v: f64| MARGIN + (b.max.y - v) * SCALE;
-    let mut kinds: Vec<Kind> = Vec::new();
-    let mut note = |kind: Kind| {
-        if !kinds.contains(&kind) {
-            kinds.push(kind);
-        }
-    };
-    let mut body = String::new();
-    let s = &mut body;
-
-    let _ = writeln!(s, r#"<g id="free-space">"#);
+    let mut c = Canvas::new(scene);
+    let width = c.map_w + 2.0 * MARGIN;
+    c.open("free-space");
     let _ = writeln!(
-        s,
-        r##"<rect class="free-space" x="{MARGIN:.1}" y="{MARGIN:.1}" width="{map_w:.1}" height="{map_h:.1}" fill="#f7f7f2" stroke="#999" stroke-width="1"/>"##
+        c.svg,
+        r##"<rect class="free-space" x="{MARGIN:.1}" y="{MARGIN:.1}" width="{:.1}" height="{:.1}" fill="#f7f7f2" stroke="#999" stroke-width="1"/>"##,
+        c.map_w, c.map_h
     );
-    let _ = writeln!(s, "</g>\n<g id=\"obstacles\">");
-    for o in scene.obstacles() {
-        let a = o.aabb;
-        note(Kind::Obstacle);
-        let _ = writeln!(
-            s,
-            r#"<rect class="obstacle" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{OBSTACLE_GREY}"/>"#,
-            x(a.min.x),
-            y(a.max.y),
-            (a.max.x - a.min.x) * SCALE,
-            (a.max.y - a.min.y) * SCALE
-        );
-    }
-    let theta = plan.near_threshold * SCALE;
-    let _ = writeln!(s, "</g>\n<g id=\"goal-regions\">");
-    for id in &roles.chosen {
-        let Some(obj) = scene.objects().iter().find(|o| o.id == *id) else {
-            continue;
-        };
-        note(Kind::Goal);
-        let _ = writeln!(
-            s,
-            r#"<circle class="goal" data-id="{}" cx="{:.1}" cy="{:.1}" r="{theta:.1}" fill="{GOAL_GREEN}" fill-opacity="0.13" stroke="{GOAL_GREEN}" stroke-dasharray="6 4" stroke-width="1.5"/>"#,
-            escape(id),
-            x(obj.center.x),
-            y(obj.center.y)
-        );
-    }
-    let _ = writeln!(s, "</g>\n<g id=\"avoid-zones\">");
-    for (id, p) in &roles.avoided {
-        note(Kind::Avoid);
-        let _ = writeln!(
-            s,
-            r#"<circle class="avoid" data-id="{}" cx="{:.1}" cy="{:.1}" r="{theta:.1}" fill="{AVOID_RED}" fill-opacity="0.18" stroke="{AVOID_RED}" stroke-width="1.5"/>"#,
-            escape(id),
-            x(p[0]),
-            y(p[1])
-        );
-    }
-
-    // The paths; the badges (centre in pixels, number, kind) follow as markers.
-    let _ = writeln!(s, "</g>\n<g id=\"paths\">");
-    let start = robot.start;
-    let mut last = (start.x, start.y);
-    let mut badges: Vec<([f64; 2], usize, Kind)> = Vec::new();
-    for (k, step) in plan.steps.iter().enumerate() {
-        if let Some(path) = &step.path {
-            let mut pixels = vec![[x(last.0), y(last.1)]];
-            pixels.extend(path.iter().map(|p| [x(p[0]), y(p[1])]));
-            if let Some(p) = path.last() {
-                last = (p[0], p[1]);
-            }
-            let points: Vec<String> = pixels
-                .iter()
-                .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
-                .collect();
-            note(Kind::Path);
-            let _ = writeln!(
-                s,
-                r#"<polyline class="path" points="{}" fill="none" stroke="{PATH_BLUE}" stroke-width="2.5" stroke-linejoin="round"/>"#,
-                points.join(" ")
-            );
-            badges.push((midpoint(&pixels), k + 1, Kind::Path));
-        } else {
-            let kind = match step.skill {
-                StepSkill::Pick => Kind::Pick,
-                _ => Kind::Release,
-            };
-            badges.push(([x(last.0), y(last.1)], k + 1, kind));
-        }
-    }
-
-    let _ = writeln!(s, "</g>\n<g id=\"objects\">");
-    for obj in scene.objects() {
-        let (w, h) = obj.size.map_or((0.2, 0.2), |sz| (sz.x, sz.y));
-        let id = obj.id.as_str();
-        let kind = if roles.chosen.contains(&id) {
-            Kind::Chosen
-        } else if roles.candidates.contains(&id) {
-            Kind::Candidate
-        } else if obj.obstacle {
-            Kind::Furniture
-        } else {
-            Kind::Object
-        };
-        let base = if obj.obstacle {
-            FURNITURE_TAN
-        } else {
-            OBJECT_BLUE
-        };
-        let style = match kind {
-            Kind::Chosen => {
-                format!(r#"fill="{GOAL_GREEN}" stroke="{CHOSEN_OUTLINE}" stroke-width="3""#)
-            }
-            Kind::Candidate => format!(
-                r#"fill="{base}" stroke="{OTHER_AMBER}" stroke-width="2" stroke-dasharray="4 3""#
-            ),
-            _ => format!(r##"fill="{base}" stroke="#555" stroke-width="0.5""##),
-        };
-        note(kind);
-        let _ = writeln!(
-            s,
-            r#"<rect class="{}" data-id="{}" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" {style}><title>{} ({})</title></rect>"#,
-            kind.class(),
-            escape(id),
-            x(obj.center.x - w / 2.0),
-            y(obj.center.y + h / 2.0),
-            (w * SCALE).max(3.0),
-            (h * SCALE).max(3.0),
-            escape(&obj.label),
-            escape(id)
-        );
-    }
-
-    // The start with its heading, then the badges; badges at one spot (a skill right
-    // after the walk to it) fan out sideways.
-    let _ = writeln!(s, "</g>\n<g id=\"markers\">");
-    let (sx, sy) = (x(start.x), y(start.y));
-    let r = robot.radius * SCALE;
-    let (hx, hy) = (robot.yaw.cos(), -robot.yaw.sin());
-    let at = |d: f64, side: f64| (sx + d * hx - side * hy, sy + d * hy + side * hx);
-    let tip = at(r + 9.0, 0.0);
-    let left = at(r - 3.0, 6.0);
-    let right = at(r - 3.0, -6.0);
-    note(Kind::Start);
-    let _ = writeln!(
-        s,
-        r#"<circle class="start" cx="{sx:.1}" cy="{sy:.1}" r="{r:.1}" fill="none" stroke="{PATH_BLUE}" stroke-width="2"/>"#
-    );
-    let _ = writeln!(
-        s,
-        r#"<polygon class="start" points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{PATH_BLUE}"><title>start heading {:.3} rad</title></polygon>"#,
-        tip.0, tip.1, left.0, left.1, right.0, right.1, robot.yaw
-    );
-    let mut placed: Vec<[f64; 2]> = Vec::new();
-    for (centre, number, kind) in &badges {
-        let mut c = *centre;
-        while placed
-            .iter()
-            .any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < 18.0)
-        {
-            c[0] += 20.0;
-        }
-        placed.push(c);
-        let colour = match kind {
-            Kind::Path => PATH_BLUE,
-            Kind::Pick => PICK_PURPLE,
-            _ => AVOID_RED,
-        };
-        note(*kind);
-        let _ = writeln!(
-            s,
-            r##"<g class="badge"><circle class="{}" cx="{:.1}" cy="{:.1}" r="9" fill="{colour}" stroke="#fff" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle" fill="#fff" font-weight="bold">{number}</text></g>"##,
-            kind.class(),
-            c[0],
-            c[1],
-            c[0],
-            c[1] + 4.0,
-        );
-    }
-
-    // Labels: the chosen targets, the other candidates, the avoided instances, then the
-    // rest; a label that would overlap a placed one, a badge, the start or the frame
-    // glyph is left out (its object keeps its tooltip). A chosen target's or candidate's
-    // label (its id) also tries places further out and, failing those, may cover a badge
-    // or the start label (never another label or the glyph): every one is named.
-    let _ = writeln!(s, "</g>\n<g id=\"labels\">");
-    let mut marks: Vec<LabelBox> = placed
-        .iter()
-        .map(|c| [c[0] - 10.0, c[1] - 10.0, c[0] + 10.0, c[1] + 10.0])
-        .collect();
-    let _ = writeln!(
-        s,
-        r#"<text x="{:.1}" y="{:.1}" font-size="11" fill="{PATH_BLUE}">start</text>"#,
-        sx + 8.0,
-        sy + 18.0
-    );
-    marks.push([sx + 8.0, sy + 8.0, sx + 8.0 + 5.0 * LABEL_CHAR, sy + 20.0]);
+    c.open("obstacles");
+    c.obstacles(scene);
+    c.zones(scene, plan.near_threshold, &roles);
+    c.open("paths");
+    let badges = c.paths(scene, plan);
+    c.open("objects");
+    c.objects(scene, &roles);
+    c.open("markers");
+    let placed = c.markers(scene, &badges);
+    c.open("labels");
     let glyph = [
-        MARGIN + map_w - GLYPH_W - 4.0,
+        MARGIN + c.map_w - GLYPH_W - 4.0,
         MARGIN + 4.0,
-        MARGIN + map_w - 4.0,
+        MARGIN + c.map_w - 4.0,
         MARGIN + 4.0 + GLYPH_H,
     ];
-    let mut taken: Vec<LabelBox> = vec![glyph];
-    let tier = |id: &str| {
-        if roles.chosen.contains(&id) {
-            0
-        } else if roles.candidates.contains(&id) {
-            1
-        } else if roles.avoided.iter().any(|(a, _)| *a == id) {
-            2
-        } else {
-            3
-        }
-    };
-    let mut order: Vec<_> = scene.objects().iter().collect();
-    order.sort_by_key(|o| tier(&o.id));
-    for obj in order {
-        let tier = tier(&obj.id);
-        let named = tier <= 1;
-        let text = if named { &obj.id } else { &obj.label };
-        #[allow(clippy::cast_precision_loss, reason = "short labels")]
-        let half = text.chars().count() as f64 * LABEL_CHAR / 2.0;
-        let at = |dx: f64| {
-            (x(obj.center.x) + dx).clamp(MARGIN + half + EDGE, MARGIN + map_w - half - EDGE)
-        };
-        let base = y(obj.center.y) - 4.0;
-        let mut spots = vec![
-            (at(0.0), base),
-            (at(0.0), base + 14.0),
-            (at(0.0), base - 12.0),
-        ];
-        if named {
-            for dy in [26.0, -24.0] {
-                spots.push((at(0.0), base + dy));
-            }
-            for dx in [-(half + 14.0), half + 14.0] {
-                for dy in [0.0, 14.0, -12.0] {
-                    spots.push((at(dx), base + dy));
-                }
-            }
-        }
-        let fits = |&(cx, ty): &(f64, f64), avoid_marks: bool| {
-            let bx = [cx - half, ty - 9.0, cx + half, ty + 2.0];
-            bx[1] >= MARGIN
-                && bx[3] <= MARGIN + map_h
-                && !taken.iter().any(|t| overlaps(t, &bx))
-                && !(avoid_marks && marks.iter().any(|t| overlaps(t, &bx)))
-        };
-        let spot = spots.iter().find(|c| fits(c, true)).or_else(|| {
-            if named {
-                spots.iter().find(|c| fits(c, false))
-            } else {
-                None
-            }
-        });
-        let Some(&(cx, ty)) = spot else {
-            continue;
-        };
-        taken.push([cx - half, ty - 9.0, cx + half, ty + 2.0]);
-        let (weight, fill) = match tier {
-            0 => ("bold", "#111"),
-            1 => ("normal", "#7a4a00"),
-            _ => ("normal", "#555"),
-        };
-        let _ = writeln!(
-            s,
-            r#"<text class="label" data-id="{}" x="{cx:.1}" y="{ty:.1}" font-size="10" text-anchor="middle" fill="{fill}" font-weight="{weight}">{}</text>"#,
-            escape(&obj.id),
-            escape(text)
-        );
-    }
+    c.labels(scene, &roles, &placed, glyph);
+    c.open("frame");
+    frame_glyph(&mut c.svg, glyph, frame, scene.robot().yaw);
+    c.open("legend");
+    let caption = caption_lines(plan, frame, width - 2.0 * MARGIN);
+    let height = c.legend(&caption, plan.near_threshold, width);
+    c.svg.push_str("</g>\n");
 
-    let _ = writeln!(s, "</g>\n<g id=\"frame\">");
-    frame_glyph(s, glyph, frame, robot.yaw);
-
-    // The caption (instruction, formula, steps, directions) and the legend, in rows.
-    let _ = writeln!(s, "</g>\n<g id=\"legend\">");
-    let mut ty = MARGIN + map_h + 2.0 * MARGIN;
-    for (text, bold) in &caption {
-        let weight = if *bold { "bold" } else { "normal" };
-        let _ = writeln!(
-            s,
-            r##"<text x="{MARGIN:.1}" y="{ty:.1}" font-size="12" fill="#222" font-weight="{weight}">{}</text>"##,
-            escape(text)
-        );
-        ty += LINE;
-    }
-    kinds.sort();
-    let mut lx = MARGIN;
-    for kind in &kinds {
-        let text = kind.meaning(plan.near_threshold);
-        #[allow(clippy::cast_precision_loss, reason = "short text")]
-        let advance = text.chars().count() as f64 * CAPTION_CHAR + 40.0;
-        if lx > MARGIN && lx + advance > width - MARGIN {
-            lx = MARGIN;
-            ty += LINE;
-        }
-        let _ = writeln!(
-            s,
-            r##"<g class="legend-item" data-kind="{}">{}<text x="{:.1}" y="{ty:.1}" font-size="12" fill="#222">{}</text></g>"##,
-            kind.class(),
-            kind.swatch(lx + 7.0, ty - 4.0),
-            lx + 20.0,
-            escape(&text)
-        );
-        lx += advance;
-    }
-    let _ = writeln!(s, "</g>");
-
-    let height = ty + LINE;
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -554,9 +270,361 @@ pub fn plan_svg(scene: &Scene, plan: &Plan, formula: &Formula<Atom>, frame: Fram
         out,
         r##"<rect width="100%" height="100%" fill="#ffffff"/>"##
     );
-    out.push_str(&body);
+    out.push_str(&c.svg);
     out.push_str("</svg>\n");
     out
+}
+
+/// The drawing under way: where the map lies on the page, the layers drawn so far and
+/// the kinds of mark they show.
+struct Canvas {
+    /// The map's left edge and top, metres (map frame).
+    min_x: f64,
+    max_y: f64,
+    /// The map's size, pixels.
+    map_w: f64,
+    map_h: f64,
+    /// The layers so far, each a `<g id>`, the last one open.
+    svg: String,
+    /// The kinds of mark drawn, in drawing order.
+    kinds: Vec<Kind>,
+}
+
+impl Canvas {
+    fn new(scene: &Scene) -> Self {
+        let b = scene.bounds();
+        Self {
+            min_x: b.min.x,
+            max_y: b.max.y,
+            map_w: (b.max.x - b.min.x) * SCALE,
+            map_h: (b.max.y - b.min.y) * SCALE,
+            svg: String::new(),
+            kinds: Vec::new(),
+        }
+    }
+
+    /// Pixel column of map x.
+    fn x(&self, v: f64) -> f64 {
+        MARGIN + (v - self.min_x) * SCALE
+    }
+
+    /// Pixel row of map y (the map's y points up, SVG's down).
+    fn y(&self, v: f64) -> f64 {
+        MARGIN + (self.max_y - v) * SCALE
+    }
+
+    /// Records that a mark of `kind` is drawn.
+    fn note(&mut self, kind: Kind) {
+        if !self.kinds.contains(&kind) {
+            self.kinds.push(kind);
+        }
+    }
+
+    /// Closes the open layer, if any, and opens the layer `id`.
+    fn open(&mut self, id: &str) {
+        if !self.svg.is_empty() {
+            self.svg.push_str("</g>\n");
+        }
+        let _ = writeln!(self.svg, r#"<g id="{id}">"#);
+    }
+
+    fn obstacles(&mut self, scene: &Scene) {
+        for o in scene.obstacles() {
+            let a = o.aabb;
+            let (x, y) = (self.x(a.min.x), self.y(a.max.y));
+            self.note(Kind::Obstacle);
+            let _ = writeln!(
+                self.svg,
+                r#"<rect class="obstacle" x="{x:.1}" y="{y:.1}" width="{:.1}" height="{:.1}" fill="{OBSTACLE_GREY}"/>"#,
+                (a.max.x - a.min.x) * SCALE,
+                (a.max.y - a.min.y) * SCALE
+            );
+        }
+    }
+
+    /// The goal regions, then the avoid zones: θ discs (θ = `near` metres).
+    fn zones(&mut self, scene: &Scene, near: f64, roles: &Roles<'_>) {
+        let r = near * SCALE;
+        self.open("goal-regions");
+        for id in &roles.chosen {
+            let Some(obj) = scene.objects().iter().find(|o| o.id == *id) else {
+                continue;
+            };
+            let (x, y) = (self.x(obj.center.x), self.y(obj.center.y));
+            self.note(Kind::Goal);
+            let _ = writeln!(
+                self.svg,
+                r#"<circle class="goal" data-id="{}" cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="{GOAL_GREEN}" fill-opacity="0.13" stroke="{GOAL_GREEN}" stroke-dasharray="6 4" stroke-width="1.5"/>"#,
+                escape(id)
+            );
+        }
+        self.open("avoid-zones");
+        for (id, p) in &roles.avoided {
+            let (x, y) = (self.x(p[0]), self.y(p[1]));
+            self.note(Kind::Avoid);
+            let _ = writeln!(
+                self.svg,
+                r#"<circle class="avoid" data-id="{}" cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="{AVOID_RED}" fill-opacity="0.18" stroke="{AVOID_RED}" stroke-width="1.5"/>"#,
+                escape(id)
+            );
+        }
+    }
+
+    /// Each navigation step's path from where the robot was; returns every step's badge
+    /// (a path's at its middle, a skill's where the robot stands).
+    fn paths(&mut self, scene: &Scene, plan: &Plan) -> Vec<Badge> {
+        let start = scene.robot().start;
+        let mut last = [self.x(start.x), self.y(start.y)];
+        let mut badges = Vec::new();
+        for (k, step) in plan.steps.iter().enumerate() {
+            if let Some(path) = &step.path {
+                let mut pixels = vec![last];
+                pixels.extend(path.iter().map(|p| [self.x(p[0]), self.y(p[1])]));
+                if let Some(&p) = pixels.last() {
+                    last = p;
+                }
+                let points: Vec<String> = pixels
+                    .iter()
+                    .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
+                    .collect();
+                self.note(Kind::Path);
+                let _ = writeln!(
+                    self.svg,
+                    r#"<polyline class="path" points="{}" fill="none" stroke="{PATH_BLUE}" stroke-width="2.5" stroke-linejoin="round"/>"#,
+                    points.join(" ")
+                );
+                badges.push((midpoint(&pixels), k + 1, Kind::Path));
+            } else {
+                let kind = match step.skill {
+                    StepSkill::Pick => Kind::Pick,
+                    _ => Kind::Release,
+                };
+                badges.push((last, k + 1, kind));
+            }
+        }
+        badges
+    }
+
+    /// Every object's box, styled by its role.
+    fn objects(&mut self, scene: &Scene, roles: &Roles<'_>) {
+        for obj in scene.objects() {
+            let (w, h) = obj.size.map_or((0.2, 0.2), |sz| (sz.x, sz.y));
+            let id = obj.id.as_str();
+            let kind = if roles.chosen.contains(&id) {
+                Kind::Chosen
+            } else if roles.candidates.contains(&id) {
+                Kind::Candidate
+            } else if obj.obstacle {
+                Kind::Furniture
+            } else {
+                Kind::Object
+            };
+            let base = if obj.obstacle {
+                FURNITURE_TAN
+            } else {
+                OBJECT_BLUE
+            };
+            let style = match kind {
+                Kind::Chosen => {
+                    format!(r#"fill="{GOAL_GREEN}" stroke="{CHOSEN_OUTLINE}" stroke-width="3""#)
+                }
+                Kind::Candidate => format!(
+                    r#"fill="{base}" stroke="{OTHER_AMBER}" stroke-width="2" stroke-dasharray="4 3""#
+                ),
+                _ => format!(r##"fill="{base}" stroke="#555" stroke-width="0.5""##),
+            };
+            let (x, y) = (
+                self.x(obj.center.x - w / 2.0),
+                self.y(obj.center.y + h / 2.0),
+            );
+            self.note(kind);
+            let _ = writeln!(
+                self.svg,
+                r#"<rect class="{}" data-id="{}" x="{x:.1}" y="{y:.1}" width="{:.1}" height="{:.1}" {style}><title>{} ({})</title></rect>"#,
+                kind.class(),
+                escape(id),
+                (w * SCALE).max(3.0),
+                (h * SCALE).max(3.0),
+                escape(&obj.label),
+                escape(id)
+            );
+        }
+    }
+
+    /// The start with its heading, then the badges; badges at one spot (a skill right
+    /// after the walk to it) fan out sideways. Returns where the badges went.
+    fn markers(&mut self, scene: &Scene, badges: &[Badge]) -> Vec<[f64; 2]> {
+        let robot = scene.robot();
+        let (sx, sy) = (self.x(robot.start.x), self.y(robot.start.y));
+        let r = robot.radius * SCALE;
+        let (hx, hy) = (robot.yaw.cos(), -robot.yaw.sin());
+        let at = |d: f64, side: f64| (sx + d * hx - side * hy, sy + d * hy + side * hx);
+        let (tip, left, right) = (at(r + 9.0, 0.0), at(r - 3.0, 6.0), at(r - 3.0, -6.0));
+        self.note(Kind::Start);
+        let _ = writeln!(
+            self.svg,
+            r#"<circle class="start" cx="{sx:.1}" cy="{sy:.1}" r="{r:.1}" fill="none" stroke="{PATH_BLUE}" stroke-width="2"/>"#
+        );
+        let _ = writeln!(
+            self.svg,
+            r#"<polygon class="start" points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{PATH_BLUE}"><title>start heading {:.3} rad</title></polygon>"#,
+            tip.0, tip.1, left.0, left.1, right.0, right.1, robot.yaw
+        );
+        let mut placed: Vec<[f64; 2]> = Vec::new();
+        for (centre, number, kind) in badges {
+            let mut c = *centre;
+            while placed
+                .iter()
+                .any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < 18.0)
+            {
+                c[0] += 20.0;
+            }
+            placed.push(c);
+            let colour = match kind {
+                Kind::Path => PATH_BLUE,
+                Kind::Pick => PICK_PURPLE,
+                _ => AVOID_RED,
+            };
+            self.note(*kind);
+            let _ = writeln!(
+                self.svg,
+                r##"<g class="badge"><circle class="{}" cx="{:.1}" cy="{:.1}" r="9" fill="{colour}" stroke="#fff" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle" fill="#fff" font-weight="bold">{number}</text></g>"##,
+                kind.class(),
+                c[0],
+                c[1],
+                c[0],
+                c[1] + 4.0,
+            );
+        }
+        placed
+    }
+
+    /// Labels: `start`, the chosen targets, the other candidates, the avoided instances,
+    /// then the rest; a label that would overlap a placed one, a badge (at `placed`), the
+    /// start or the frame glyph's box `glyph` is left out (its object keeps its tooltip).
+    /// A chosen target's or candidate's label (its id) also tries places further out and,
+    /// failing those, may cover a badge or the start label (never another label or the
+    /// glyph): every one is named.
+    fn labels(&mut self, scene: &Scene, roles: &Roles<'_>, placed: &[[f64; 2]], glyph: LabelBox) {
+        let mut marks: Vec<LabelBox> = placed
+            .iter()
+            .map(|c| [c[0] - 10.0, c[1] - 10.0, c[0] + 10.0, c[1] + 10.0])
+            .collect();
+        let start = scene.robot().start;
+        let (sx, sy) = (self.x(start.x), self.y(start.y));
+        let _ = writeln!(
+            self.svg,
+            r#"<text x="{:.1}" y="{:.1}" font-size="11" fill="{PATH_BLUE}">start</text>"#,
+            sx + 8.0,
+            sy + 18.0
+        );
+        marks.push([sx + 8.0, sy + 8.0, sx + 8.0 + 5.0 * LABEL_CHAR, sy + 20.0]);
+        let mut taken: Vec<LabelBox> = vec![glyph];
+        let tier = |id: &str| {
+            if roles.chosen.contains(&id) {
+                0
+            } else if roles.candidates.contains(&id) {
+                1
+            } else if roles.avoided.iter().any(|(a, _)| *a == id) {
+                2
+            } else {
+                3
+            }
+        };
+        let mut order: Vec<_> = scene.objects().iter().collect();
+        order.sort_by_key(|o| tier(&o.id));
+        let (map_w, map_h) = (self.map_w, self.map_h);
+        for obj in order {
+            let tier = tier(&obj.id);
+            let named = tier <= 1;
+            let text = if named { &obj.id } else { &obj.label };
+            #[allow(clippy::cast_precision_loss, reason = "short labels")]
+            let half = text.chars().count() as f64 * LABEL_CHAR / 2.0;
+            let x = self.x(obj.center.x);
+            let at = |dx: f64| (x + dx).clamp(MARGIN + half + EDGE, MARGIN + map_w - half - EDGE);
+            let base = self.y(obj.center.y) - 4.0;
+            let mut spots = vec![
+                (at(0.0), base),
+                (at(0.0), base + 14.0),
+                (at(0.0), base - 12.0),
+            ];
+            if named {
+                for dy in [26.0, -24.0] {
+                    spots.push((at(0.0), base + dy));
+                }
+                for dx in [-(half + 14.0), half + 14.0] {
+                    for dy in [0.0, 14.0, -12.0] {
+                        spots.push((at(dx), base + dy));
+                    }
+                }
+            }
+            let fits = |&(cx, ty): &(f64, f64), avoid_marks: bool| {
+                let bx = [cx - half, ty - 9.0, cx + half, ty + 2.0];
+                bx[1] >= MARGIN
+                    && bx[3] <= MARGIN + map_h
+                    && !taken.iter().any(|t| overlaps(t, &bx))
+                    && !(avoid_marks && marks.iter().any(|t| overlaps(t, &bx)))
+            };
+            let spot = spots.iter().find(|c| fits(c, true)).or_else(|| {
+                if named {
+                    spots.iter().find(|c| fits(c, false))
+                } else {
+                    None
+                }
+            });
+            let Some(&(cx, ty)) = spot else {
+                continue;
+            };
+            taken.push([cx - half, ty - 9.0, cx + half, ty + 2.0]);
+            let (weight, fill) = match tier {
+                0 => ("bold", "#111"),
+                1 => ("normal", "#7a4a00"),
+                _ => ("normal", "#555"),
+            };
+            let _ = writeln!(
+                self.svg,
+                r#"<text class="label" data-id="{}" x="{cx:.1}" y="{ty:.1}" font-size="10" text-anchor="middle" fill="{fill}" font-weight="{weight}">{}</text>"#,
+                escape(&obj.id),
+                escape(text)
+            );
+        }
+    }
+
+    /// The caption lines, then a legend entry per kind of mark drawn, in rows no wider
+    /// than the page's `width`; returns the page height they need.
+    fn legend(&mut self, caption: &[(String, bool)], near: f64, width: f64) -> f64 {
+        let mut ty = MARGIN + self.map_h + 2.0 * MARGIN;
+        for (text, bold) in caption {
+            let weight = if *bold { "bold" } else { "normal" };
+            let _ = writeln!(
+                self.svg,
+                r##"<text x="{MARGIN:.1}" y="{ty:.1}" font-size="12" fill="#222" font-weight="{weight}">{}</text>"##,
+                escape(text)
+            );
+            ty += LINE;
+        }
+        self.kinds.sort();
+        let mut lx = MARGIN;
+        for kind in &self.kinds {
+            let text = kind.meaning(near);
+            #[allow(clippy::cast_precision_loss, reason = "short text")]
+            let advance = text.chars().count() as f64 * CAPTION_CHAR + 40.0;
+            if lx > MARGIN && lx + advance > width - MARGIN {
+                lx = MARGIN;
+                ty += LINE;
+            }
+            let _ = writeln!(
+                self.svg,
+                r##"<g class="legend-item" data-kind="{}">{}<text x="{:.1}" y="{ty:.1}" font-size="12" fill="#222">{}</text></g>"##,
+                kind.class(),
+                kind.swatch(lx + 7.0, ty - 4.0),
+                lx + 20.0,
+                escape(&text)
+            );
+            lx += advance;
+        }
+        ty + LINE
+    }
 }
 
 /// Draws into `s` the axes of the comparators' frame in the box `glyph`: the viewer
