@@ -11,7 +11,8 @@
 //!    `sofa` matches "red sofa"; `red_sofa` matches "red sofa" but not "blue sofa" nor
 //!    "sofa". (Negated attributes, "the chair that is not red", are the translator's job.)
 //! 4. Optionally a [`LabelSimilarity`] (sentence embeddings on the Python side) accepts
-//!    further pairs whose similarity reaches a threshold.
+//!    further pairs whose similarity reaches a threshold: the lowest rank, `similar`,
+//!    which grounding consults only when no label of the scene matches by the rules.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -429,15 +430,26 @@ impl LabelMatcher {
         candidate: &Phrase,
         label: &str,
     ) -> Option<LabelMatch> {
-        if let Some(kind) = rule_match(query, candidate) {
-            return Some(kind);
-        }
+        self.rule_match_phrases(query, candidate)
+            .or_else(|| self.similar(query, label))
+    }
+
+    /// The rules alone (exact or head-noun match after synonyms), without the
+    /// similarity hook.
+    pub fn rule_match_phrases(&self, query: &Phrase, candidate: &Phrase) -> Option<LabelMatch> {
+        rule_match(query, candidate)
+    }
+
+    /// The similarity hook alone: [`LabelMatch::Similar`] when a hook is set and its
+    /// similarity of `query` and `label` reaches the threshold (a non-finite similarity
+    /// never does).
+    pub fn similar(&self, query: &Phrase, label: &str) -> Option<LabelMatch> {
         let (similarity, threshold) = self.similarity.as_ref()?;
         if query.words.is_empty() {
             return None;
         }
         let score = similarity.similarity(&query.to_string(), label);
-        (score >= *threshold).then_some(LabelMatch::Similar { score })
+        (score.is_finite() && score >= *threshold).then_some(LabelMatch::Similar { score })
     }
 
     /// Up to `k` distinct labels of `labels` closest to `referent`, best first (ties by

@@ -12,11 +12,20 @@ pub fn satisfies(grounder: &Grounder<'_>, x: usize, referent: &Referent) -> bool
     let Some(instance) = grounder.map().instances.get(x) else {
         return false;
     };
-    if grounder
-        .matcher()
-        .matches(&referent.name, &instance.label)
-        .is_none()
-    {
+    // The similarity hook counts only when no label of the map matches by the rules.
+    let matcher = grounder.matcher();
+    let query = matcher.phrase(&referent.name);
+    let by_rule = |label: &str| {
+        matcher
+            .rule_match_phrases(&query, &matcher.phrase(label))
+            .is_some()
+    };
+    let label_matches = if grounder.map().instances.iter().any(|i| by_rule(&i.label)) {
+        by_rule(&instance.label)
+    } else {
+        matcher.similar(&query, &instance.label).is_some()
+    };
+    if !label_matches {
         return false;
     }
     let n = grounder.map().len();

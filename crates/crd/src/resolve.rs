@@ -175,17 +175,23 @@ impl<'m> Grounder<'m> {
         self.candidates_for(&query)
     }
 
+    /// The rule matches (exact, head noun) when any label has one; otherwise the labels
+    /// the similarity hook accepts (the lowest rank, `similar`).
     fn candidates_for(&self, query: &Phrase) -> Vec<(usize, LabelMatch)> {
         let mut out = Vec::new();
         if query.words.is_empty() {
             return out;
         }
         for group in &self.groups {
-            if let Some(kind) = self
-                .matcher
-                .match_phrases(query, &group.phrase, &group.label)
-            {
+            if let Some(kind) = self.matcher.rule_match_phrases(query, &group.phrase) {
                 out.extend(group.instances.iter().map(|&i| (i, kind)));
+            }
+        }
+        if out.is_empty() {
+            for group in &self.groups {
+                if let Some(kind) = self.matcher.similar(query, &group.label) {
+                    out.extend(group.instances.iter().map(|&i| (i, kind)));
+                }
             }
         }
         out.sort_by_key(|(i, _)| *i);

@@ -341,12 +341,10 @@ fn empty_scene() {
 fn similarity_hook_extends_matching() {
     let map = kitchen();
     let matcher = limp_crd::LabelMatcher::new().with_similarity(
-        |r: &str, l: &str| {
-            if r == "teapot" && l == "kettle" {
-                0.95
-            } else {
-                0.0
-            }
+        |r: &str, l: &str| match (r, l) {
+            ("teapot", "kettle") => 0.95,
+            ("seat", "brown bag") => 0.99,
+            _ => 0.0,
         },
         0.9,
     );
@@ -359,6 +357,16 @@ fn similarity_hook_extends_matching() {
         res.explanation.root().candidates[0].label_match,
         LabelMatch::Similar { score: 0.95 }
     );
+    // The lowest rank: labels the rules match leave the hook unasked, however high it
+    // would score another label.
+    let seats = g.ground(&parse_referent("seat").unwrap()).unwrap();
+    assert_eq!(seats.ids, ["seat_1", "seat_2"]);
+    for x in 0..map.len() {
+        assert_eq!(
+            limp_crd::reference::satisfies(&g, x, &parse_referent("seat").unwrap()),
+            seats.indices.contains(&x)
+        );
+    }
 }
 
 #[test]
