@@ -1,6 +1,6 @@
 //! Grounding a referent descriptor in a scene, with the grounder every stage uses.
 
-use limp_crd::{Grounder, Referent, Resolution, SemanticMap};
+use limp_crd::{Grounder, LabelMatcher, Referent, Resolution, SemanticMap};
 use limp_scene_io::Scene;
 
 use crate::error::{Error, Result};
@@ -35,7 +35,20 @@ pub fn ground(scene: &Scene, referent: &Referent, options: &Options) -> Result<G
     })
 }
 
-/// The grounder of `scene`'s semantic map `map` under `options`.
+/// The grounder of `scene`'s semantic map `map` under `options` (with its label
+/// similarity, when there is one).
 pub(crate) fn grounder<'m>(scene: &Scene, map: &'m SemanticMap, options: &Options) -> Grounder<'m> {
-    Grounder::new(map, options.frame.in_scene(scene)).with_config(options.comparators)
+    let grounder =
+        Grounder::new(map, options.frame.in_scene(scene)).with_config(options.comparators);
+    match &options.label_similarity {
+        None => grounder,
+        Some(hook) => {
+            let similarity = hook.similarity.clone();
+            let matcher = LabelMatcher::new().with_similarity(
+                move |referent: &str, label: &str| similarity.similarity(referent, label),
+                hook.threshold,
+            );
+            grounder.with_matcher(matcher)
+        }
+    }
 }

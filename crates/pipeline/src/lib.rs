@@ -54,12 +54,18 @@ pub use error::{Error, Result};
 pub use execute::{execute, execute_options};
 pub use ground::{Grounding, ground};
 pub use layers::{plan_layers, step_label};
+pub use limp_crd::LabelSimilarity;
 pub use limp_execute::{Execution, Executor, Outcome};
 pub use limp_planner::{Infeasibility, Plan, PlanOutcome, StepMap, Violation};
 pub use limp_translate::llm::baselines::Baseline;
-pub use options::{FrameChoice, MAX_FMT_SAMPLES, Options, SAMPLE_GROWTH};
+pub use limp_translate::llm::retrieval::Embedder;
+pub use options::{
+    DEFAULT_SIMILARITY_THRESHOLD, FrameChoice, MAX_FMT_SAMPLES, Options, SAMPLE_GROWTH,
+    SimilarityHook,
+};
 pub use plan::{PlanRun, plan, verify};
 pub use scene::load_scene;
 pub use translate::{
-    Dialog, Translated, TranslationRecord, Translator, llm_config_from_env, translate,
+    Dialog, SharedEmbedder, Translated, TranslationRecord, Translator, llm_config_from_env,
+    translate,
 };

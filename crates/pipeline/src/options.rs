@@ -1,6 +1,8 @@
 //! The settings of one pipeline run, with the CLI's documented defaults.
 
-use limp_crd::{ComparatorConfig, Frame};
+use std::sync::Arc;
+
+use limp_crd::{ComparatorConfig, Frame, LabelSimilarity};
 use limp_planner::PlannerConfig;
 use limp_scene_io::Scene;
 
@@ -57,6 +59,39 @@ impl std::str::FromStr for FrameChoice {
     }
 }
 
+/// The similarity cutoff the Python bindings use when none is given: measured with
+/// all-MiniLM-L6-v2 (`docs/grounding.md`), it accepts `couch`/"sofa" (0.86),
+/// `kitty`/"cat" (0.84) and `cupboard`/"cabinet" (0.74), and rejects related kinds such as
+/// `cat`/"dog" (0.66) and `desk`/"table" (0.51).
+pub const DEFAULT_SIMILARITY_THRESHOLD: f64 = 0.7;
+
+/// A label similarity (sentence embeddings on the Python side) with its cutoff: a label
+/// whose similarity to a referent name reaches `threshold` matches it with the lowest
+/// rank, `similar`, consulted only when no label of the scene matches by the rules
+/// (`docs/grounding.md`).
+#[derive(Clone)]
+pub struct SimilarityHook {
+    /// The similarity of a referent name (normalised) and a label, in `[0, 1]`.
+    pub similarity: Arc<dyn LabelSimilarity>,
+    /// The smallest similarity accepted.
+    pub threshold: f64,
+}
+
+impl std::fmt::Debug for SimilarityHook {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimilarityHook")
+            .field("threshold", &self.threshold)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Hooks are equal when they share the similarity and the threshold.
+impl PartialEq for SimilarityHook {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.similarity, &other.similarity) && self.threshold == other.threshold
+    }
+}
+
 /// Every setting a shell can change, for grounding, planning and verification alike.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
@@ -73,6 +108,9 @@ pub struct Options {
     pub comparators: ComparatorConfig,
     /// Spacing of the verifier's dense re-reading of paths, metres (0.025).
     pub trace_step: f64,
+    /// Label similarity for grounding, beyond the rules (none: the rules alone, as the
+    /// CLI).
+    pub label_similarity: Option<SimilarityHook>,
 }
 
 impl Default for Options {
@@ -85,6 +123,7 @@ impl Default for Options {
             frame: FrameChoice::default(),
             comparators: ComparatorConfig::default(),
             trace_step: planner.trace_step,
+            label_similarity: None,
         }
     }
 }

@@ -3,10 +3,12 @@
 //! NLMap-SayCan / Code-as-Policies baselines.
 
 use std::io::{BufRead, Write};
+use std::sync::Arc;
 
 use limp_ltl::{Atom, Formula};
 use limp_translate::dialog::{self, DialogOptions, FnReviser, LlmReviser, Reviser};
 use limp_translate::llm::baselines::{self, Baseline, BaselinePlan};
+use limp_translate::llm::retrieval::{Embedder, ExampleBank, ExampleIndex};
 use limp_translate::llm::{ChatClient, LlmConfig, LlmError, LlmTranslation, LlmTranslator};
 use limp_translate::{OfflineTranslator, Translation, Translator as _};
 
@@ -19,6 +21,14 @@ pub enum Translator {
     Offline,
     /// Two-stage prompting of an OpenAI-compatible LLM.
     Llm(LlmConfig),
+    /// Two-stage prompting as [`Translator::Llm`], with the stage-1 examples chosen by
+    /// `embedder` (sentence embeddings) instead of the built-in TF-IDF.
+    LlmEmbedded {
+        /// How to reach the LLM.
+        config: LlmConfig,
+        /// Embeds the instruction and the example bank's instructions.
+        embedder: SharedEmbedder,
+    },
     /// One of the paper's LLM baselines (seed Listings 6, 7): the LLM lists the skill
     /// steps, and their sequencing formula is planned with LIMP's grounding, FMT* and
     /// verifier. No dialog.
@@ -28,6 +38,22 @@ pub enum Translator {
         /// How to reach the LLM.
         config: LlmConfig,
     },
+}
+
+/// An [`Embedder`] that a [`Translator`] can hold (cloned cheaply, shown by name).
+#[derive(Clone)]
+pub struct SharedEmbedder(pub Arc<dyn Embedder>);
+
+impl std::fmt::Debug for SharedEmbedder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SharedEmbedder")
+    }
+}
+
+impl Embedder for SharedEmbedder {
+    fn embed(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, String> {
+        self.0.embed(texts)
+    }
 }
 
 /// The verification dialog's streams: questions go to `output`, answers (`y`/`n`, then
@@ -108,7 +134,14 @@ pub fn translate(
 ) -> Result<Translated> {
     match translator {
         Translator::Offline => translate_offline(instruction, dialog),
-        Translator::Llm(config) => translate_llm(config, instruction, dialog),
+        Translator::Llm(config) => {
+            let llm = LlmTranslator::new(config).map_err(Error::LlmSetup)?;
+            translate_llm(&llm, instruction, dialog)
+        }
+        Translator::LlmEmbedded { config, embedder } => {
+            let llm = embedded_translator(config, embedder).map_err(Error::LlmSetup)?;
+            translate_llm(&llm, instruction, dialog)
+        }
         Translator::Baseline { baseline, config } => plan_baseline(config, *baseline, instruction),
     }
 }
@@ -138,12 +171,20 @@ fn translate_offline(instruction: &str, dialog: Option<Dialog<'_>>) -> Result<Tr
     })
 }
 
-fn translate_llm(
+/// The LLM translator with the built-in example bank indexed by `embedder`.
+fn embedded_translator(
     config: &LlmConfig,
+    embedder: &SharedEmbedder,
+) -> Result<LlmTranslator, LlmError> {
+    let index = ExampleIndex::with_embedder(ExampleBank::builtin()?, Box::new(embedder.clone()))?;
+    Ok(LlmTranslator::with_index(ChatClient::new(config)?, index))
+}
+
+fn translate_llm(
+    translator: &LlmTranslator,
     instruction: &str,
     dialog: Option<Dialog<'_>>,
 ) -> Result<Translated> {
-    let translator = LlmTranslator::new(config).map_err(Error::LlmSetup)?;
     let translation = translator.translate(instruction).map_err(Error::Llm)?;
     let Some(mut dialog) = dialog else {
         return Ok(Translated {
@@ -151,7 +192,7 @@ fn translate_llm(
             record: TranslationRecord::Llm(translation),
         });
     };
-    let mut reviser = LlmReviser::new(&translator, translation);
+    let mut reviser = LlmReviser::new(translator, translation);
     let formula = reviser.current.formula.clone();
     let formula = dialog.run(instruction, formula, &mut reviser)?;
     Ok(Translated {

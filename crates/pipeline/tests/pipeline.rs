@@ -2,12 +2,17 @@
 //! scene, translation (with and without the dialog), grounding, planning and
 //! verification compose as the CLI and Python expect, and bad input names its cause.
 
+#[path = "../../../fixtures/llm/server.rs"]
+mod server;
+
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
+use limp_crd::LabelMatch;
 use limp_pipeline::{
-    Dialog, Error, FrameChoice, Options, PlanOutcome, Translated, TranslationRecord, Translator,
-    Violation,
+    Dialog, Embedder, Error, FrameChoice, LabelSimilarity, Options, PlanOutcome, SharedEmbedder,
+    SimilarityHook, Translated, TranslationRecord, Translator, Violation,
 };
 
 fn fixture(name: &str) -> PathBuf {
@@ -189,4 +194,105 @@ fn bad_input_names_its_cause() {
     assert!(matches!(refused, Error::Translate(_)));
     let config = limp_pipeline::llm_config_from_env(Some("not a url".to_owned()), None);
     assert!(config.is_err());
+}
+
+#[test]
+fn a_label_similarity_matches_only_what_the_rules_do_not() {
+    let scene = limp_pipeline::load_scene(&fixture("lab_lounge.json")).unwrap();
+    let similarity: Arc<dyn LabelSimilarity> =
+        Arc::new(|name: &str, label: &str| match (name, label) {
+            ("kitty", "cat") => 0.9,
+            ("sofa", "chair") => 0.99,
+            _ => 0.2,
+        });
+    let options = Options {
+        label_similarity: Some(SimilarityHook {
+            similarity,
+            threshold: 0.7,
+        }),
+        ..Options::default()
+    };
+    let kitty = limp_crd::parse_referent("kitty").unwrap();
+    let rules = limp_pipeline::ground(&scene, &kitty, &Options::default()).unwrap();
+    assert!(matches!(
+        rules.failure,
+        Some(limp_crd::Error::UnknownLabel { .. })
+    ));
+    let similar = limp_pipeline::ground(&scene, &kitty, &options).unwrap();
+    assert_eq!(similar.resolution.ids, ["cat_1"]);
+    assert_eq!(
+        similar.resolution.explanation.root().candidates[0].label_match,
+        LabelMatch::Similar { score: 0.9 }
+    );
+    // The rules match sofas: the hook's chair is not asked for.
+    let sofa = limp_crd::parse_referent("sofa").unwrap();
+    assert_eq!(
+        limp_pipeline::ground(&scene, &sofa, &options)
+            .unwrap()
+            .resolution
+            .ids,
+        limp_pipeline::ground(&scene, &sofa, &Options::default())
+            .unwrap()
+            .resolution
+            .ids
+    );
+    // Planning and verification ground with the same hook.
+    let formula = limp_ltl::parse("F near[kitty]").unwrap();
+    let run = limp_pipeline::plan(&scene, &formula, None, &options).unwrap();
+    let PlanOutcome::Planned(plan) = run.outcome else {
+        panic!("no plan")
+    };
+    assert!(plan.verified);
+    assert_eq!(
+        limp_pipeline::verify(&plan, &scene, &options).unwrap(),
+        Ok(())
+    );
+    assert!(matches!(
+        limp_pipeline::verify(&plan, &scene, &Options::default()),
+        Err(Error::Verify(_))
+    ));
+}
+
+/// Puts texts about mugs on one axis and everything else on the other.
+struct MugAxis;
+
+impl Embedder for MugAxis {
+    fn embed(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, String> {
+        Ok(texts
+            .iter()
+            .map(|t| {
+                if t.contains("mug") {
+                    vec![1.0, 0.0]
+                } else {
+                    vec![0.0, 1.0]
+                }
+            })
+            .collect())
+    }
+}
+
+#[test]
+fn the_llm_translator_takes_its_examples_from_the_embedder() {
+    let server = server::Server::replay("two_stage");
+    let mut config = limp_translate::llm::LlmConfig::new(server.base_url.clone(), "gpt-4-0613");
+    config.examples = 2;
+    let translator = Translator::LlmEmbedded {
+        config,
+        embedder: SharedEmbedder(Arc::new(MugAxis)),
+    };
+    limp_pipeline::translate("put the blue mug on the kitchen table", &translator, None).unwrap();
+    let prompt = server.requests()[0].json()["messages"].to_string();
+    let bank = limp_translate::llm::retrieval::ExampleBank::builtin().unwrap();
+    let mugs: Vec<&str> = bank
+        .examples()
+        .iter()
+        .map(|e| e.instruction.as_str())
+        .filter(|t| t.contains("mug"))
+        .collect();
+    // The bank's two mug examples, and no other.
+    assert_eq!(mugs.len(), 2);
+    for mug in mugs {
+        assert!(prompt.contains(mug), "{mug} is not in the prompt");
+    }
+    assert_eq!(prompt.matches("Input_instruction:").count(), 3);
 }
