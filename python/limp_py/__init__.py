@@ -18,6 +18,10 @@ Robot execution: :func:`execute` carries a plan out under the runtime monitor on
 :class:`SimExecutor` (the physics simulator) or any :class:`Executor`, the protocol the
 monitor drives (see :mod:`limp_py.executor`); :mod:`limp_py.spot` (``pip install 'limp-py[spot]'``) drives a
 Boston Dynamics Spot. Faults raise :class:`ExecutionFault`.
+
+Sentence embeddings (:mod:`limp_py.embedding`, ``pip install 'limp-py[embedding]'``):
+``embedder=SentenceEmbedder()`` on :func:`ground`, :func:`plan`, :func:`verify` and
+:func:`translate` matches labels by similarity and picks the LLM's in-context examples.
 """
 
 from limp_py._native import (
@@ -49,6 +53,7 @@ from limp_py._native import (
     equivalent,
     execute,
     ground,
+    ground_explained,
     parse_formula,
     plan,
     translate,
@@ -105,6 +110,7 @@ __all__ = [
     "equivalent",
     "execute",
     "ground",
+    "ground_explained",
     "parse_formula",
     "plan",
     "translate",

@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Any, Literal, final
+from typing import Any, Literal, Protocol, final
 
 import numpy as np
 import numpy.typing as npt
@@ -11,6 +11,17 @@ __version__: str
 
 _PathLike = str | os.PathLike[str]
 _FormulaLike = Formula | str
+
+class _LabelSimilarity(Protocol):
+    """What grounding calls: ``limp_py.embedding.SentenceEmbedder`` is one."""
+
+    def similarity(self, a: str, b: str, /) -> float: ...
+
+class _Embedder(Protocol):
+    """What the LLM translator's example retrieval calls (``plan`` with
+    ``translator="llm"`` needs both methods)."""
+
+    def embed(self, texts: list[str], /) -> npt.ArrayLike: ...
 
 class LimpError(Exception):
     """Base class of every error limp raises."""
@@ -177,7 +188,18 @@ def ground(
     *,
     frame: Literal["viewer", "map"] = "viewer",
     thresholds: dict[str, float] | None = None,
+    embedder: _LabelSimilarity | None = None,
+    similarity_threshold: float | None = None,
 ) -> list[str]: ...
+def ground_explained(
+    scene: Scene,
+    crd: str,
+    *,
+    frame: Literal["viewer", "map"] = "viewer",
+    thresholds: dict[str, float] | None = None,
+    embedder: _LabelSimilarity | None = None,
+    similarity_threshold: float | None = None,
+) -> dict[str, Any]: ...
 
 @final
 class Plan:
@@ -210,7 +232,10 @@ class Plan:
     def automaton_path(self) -> list[int]: ...
 
 def translate(
-    instruction: str, translator: Literal["offline", "llm"] = "offline"
+    instruction: str,
+    translator: Literal["offline", "llm"] = "offline",
+    *,
+    embedder: _Embedder | None = None,
 ) -> Formula: ...
 def plan(
     scene: Scene,
@@ -223,6 +248,8 @@ def plan(
     seed: int = 0,
     frame: Literal["viewer", "map"] = "viewer",
     thresholds: dict[str, float] | None = None,
+    embedder: _LabelSimilarity | None = None,
+    similarity_threshold: float | None = None,
 ) -> Plan: ...
 def verify(
     plan: Plan | str,
@@ -231,6 +258,8 @@ def verify(
     frame: Literal["viewer", "map"] = "viewer",
     thresholds: dict[str, float] | None = None,
     trace_step: float = 0.025,
+    embedder: _LabelSimilarity | None = None,
+    similarity_threshold: float | None = None,
 ) -> bool: ...
 def verify_reason(
     plan: Plan | str,
@@ -239,6 +268,8 @@ def verify_reason(
     frame: Literal["viewer", "map"] = "viewer",
     thresholds: dict[str, float] | None = None,
     trace_step: float = 0.025,
+    embedder: _LabelSimilarity | None = None,
+    similarity_threshold: float | None = None,
 ) -> str | None: ...
 
 @final

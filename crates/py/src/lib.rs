@@ -7,11 +7,14 @@
 //! 1. [`errors`], the exception classes under `LimpError` and the error mapping.
 //! 2. [`formula`], `Formula`, `parse_formula`, `equivalent`.
 //! 3. [`automaton`], `Automaton`.
-//! 4. [`scene`], `Scene`, `ground`.
+//! 4. [`scene`], `Scene`, `ground`, `ground_explained`.
 //! 5. [`plan`], `translate`, `plan`, `verify`, `Plan`.
-//! 6. [`execute`], `execute`, `SimExecutor`, `Execution`.
+//! 6. [`embed`], Python embedders (`limp_py.embedding`) as the core's label-similarity
+//!    and example-retrieval hooks.
+//! 7. [`execute`], `execute`, `SimExecutor`, `Execution`.
 
 pub mod automaton;
+pub mod embed;
 pub mod errors;
 pub mod execute;
 pub mod formula;
@@ -32,6 +35,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(formula::equivalent, m)?)?;
     m.add_class::<scene::PyScene>()?;
     m.add_function(wrap_pyfunction!(scene::ground, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::ground_explained, m)?)?;
     m.add_class::<plan::PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan::translate, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;

@@ -2,6 +2,8 @@
 //! façade `limp plan` runs on, with the GIL released while translating, planning and
 //! verifying; equal inputs give the CLI's plan JSON byte for byte.
 
+use std::sync::Arc;
+
 use limp_ltl::{Atom, Formula};
 use limp_pipeline::{Options, Plan, PlanOutcome, Translator};
 use numpy::{IntoPyArray, PyArray2, ndarray::Array2};
@@ -9,36 +11,73 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use crate::embed::{self, PyEmbedder};
 use crate::errors;
 use crate::formula::{PyFormula, formula_arg};
 use crate::scene::{PyScene, grounding_options};
 
-fn translate_text(py: Python<'_>, instruction: &str, translator: &str) -> PyResult<Formula<Atom>> {
+/// The methods an embedder needs for `translator`: `similarity` for grounding, and
+/// `embed` too when the LLM retrieves its examples with it.
+fn embedder_methods(translator: &str) -> &'static [&'static str] {
+    if translator == "llm" {
+        &["similarity", "embed"]
+    } else {
+        &["similarity"]
+    }
+}
+
+/// Translates `instruction`; with an `embedder`, the LLM's stage-1 examples are the bank's
+/// nearest by its embeddings (the offline translator does not use it).
+fn translate_text(
+    py: Python<'_>,
+    instruction: &str,
+    translator: &str,
+    embedder: Option<&Arc<PyEmbedder>>,
+) -> PyResult<Formula<Atom>> {
     let translator = match translator {
         "offline" => Translator::Offline,
-        "llm" => Translator::Llm(
-            limp_pipeline::llm_config_from_env(None, None)
-                .map_err(|e| errors::llm_error(py, instruction, &e))?,
-        ),
+        "llm" => {
+            let config = limp_pipeline::llm_config_from_env(None, None)
+                .map_err(|e| errors::llm_error(py, instruction, &e))?;
+            match embedder {
+                None => Translator::Llm(config),
+                Some(embedder) => Translator::LlmEmbedded {
+                    config,
+                    embedder: embed::shared(embedder),
+                },
+            }
+        }
         other => {
             return Err(PyValueError::new_err(format!(
                 "unknown translator {other:?}: expected \"offline\" or \"llm\""
             )));
         }
     };
-    py.detach(|| limp_pipeline::translate(instruction, &translator, None))
+    let translated = py.detach(|| limp_pipeline::translate(instruction, &translator, None));
+    if let Some(embedder) = embedder {
+        embedder.raise_kept()?;
+    }
+    translated
         .map(|t| t.formula)
         .map_err(|e| errors::pipeline_error(py, instruction, &e))
 }
 
 /// Translates an English instruction to a CRD-LTL formula. `translator`: `"offline"`
 /// (deterministic, no network) or `"llm"` (an OpenAI-compatible endpoint configured by
-/// `LIMP_LLM_BASE_URL`, `LIMP_LLM_MODEL`, `LIMP_LLM_API_KEY`). Raises `TranslationError`
-/// (with `.span`) or `LlmError`.
+/// `LIMP_LLM_BASE_URL`, `LIMP_LLM_MODEL`, `LIMP_LLM_API_KEY`). `embedder`: an object with
+/// `embed(texts) -> (n, d) array` (`limp_py.embedding.SentenceEmbedder`) that chooses the
+/// LLM's in-context examples instead of TF-IDF. Raises `TranslationError` (with `.span`)
+/// or `LlmError`.
 #[pyfunction]
-#[pyo3(signature = (instruction, translator = "offline"))]
-pub fn translate(py: Python<'_>, instruction: &str, translator: &str) -> PyResult<PyFormula> {
-    translate_text(py, instruction, translator).map(|inner| PyFormula { inner })
+#[pyo3(signature = (instruction, translator = "offline", *, embedder = None))]
+pub fn translate(
+    py: Python<'_>,
+    instruction: &str,
+    translator: &str,
+    embedder: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyFormula> {
+    let embedder = embed::embedder_arg(embedder, &["embed"])?;
+    translate_text(py, instruction, translator, embedder.as_ref()).map(|inner| PyFormula { inner })
 }
 
 /// A verified task-and-motion plan (the plan JSON of `docs/plan-json.md`).
@@ -168,11 +207,15 @@ impl PyPlan {
 /// Plans an instruction or a formula in `scene`, as `limp plan` does, with the GIL
 /// released. Give `formula` (a `Formula` or text; wins) or `instruction` (translated by
 /// `translator`). Options as the CLI's flags: `near` (θ, metres), `fmt_samples`, `seed`,
-/// `frame`, `thresholds`. Raises `InfeasibleError` when no plan exists; a plan the
-/// verifier rejects is returned with `verified == False`.
+/// `frame`, `thresholds`. `embedder` (`limp_py.embedding.SentenceEmbedder`) matches
+/// labels no rule matches when their similarity reaches `similarity_threshold` (default
+/// 0.7), and with `translator="llm"` chooses the LLM's examples too. Raises
+/// `InfeasibleError` when no plan exists; a plan the verifier rejects is returned with
+/// `verified == False`.
 #[pyfunction]
 #[pyo3(signature = (scene, instruction = None, formula = None, *, translator = "offline",
-    near = 1.0, fmt_samples = 2000, seed = 0, frame = "viewer", thresholds = None))]
+    near = 1.0, fmt_samples = 2000, seed = 0, frame = "viewer", thresholds = None,
+    embedder = None, similarity_threshold = None))]
 #[allow(clippy::too_many_arguments, reason = "mirrors the CLI's flags")]
 pub fn plan(
     py: Python<'_>,
@@ -185,21 +228,31 @@ pub fn plan(
     seed: u64,
     frame: &str,
     thresholds: Option<&Bound<'_, PyDict>>,
+    embedder: Option<&Bound<'_, PyAny>>,
+    similarity_threshold: Option<f64>,
 ) -> PyResult<PyPlan> {
-    let options = Options {
-        near,
-        fmt_samples,
-        seed,
-        ..grounding_options(py, frame, thresholds)?
-    };
+    let embedder = embed::embedder_arg(embedder, embedder_methods(translator))?;
+    let options = embed::with_similarity(
+        Options {
+            near,
+            fmt_samples,
+            seed,
+            ..grounding_options(py, frame, thresholds)?
+        },
+        embedder.as_ref(),
+        similarity_threshold,
+    )?;
     let f = match (formula, instruction) {
         (Some(f), _) => formula_arg(f)?,
-        (None, Some(text)) => translate_text(py, text, translator)?,
+        (None, Some(text)) => translate_text(py, text, translator, embedder.as_ref())?,
         (None, None) => {
             return Err(PyValueError::new_err("give an instruction or a formula"));
         }
     };
     let run = py.detach(|| limp_pipeline::plan(&scene.inner, &f, instruction, &options));
+    if let Some(embedder) = &embedder {
+        embedder.raise_kept()?;
+    }
     match run.map(|r| r.outcome) {
         Ok(PlanOutcome::Planned(inner)) => Ok(PyPlan { inner }),
         Ok(PlanOutcome::Infeasible(why)) => Err(errors::infeasible(py, &why)),
@@ -209,10 +262,13 @@ pub fn plan(
 
 /// Re-verifies a plan (a `Plan` or plan JSON text) against `scene`, independently of how
 /// it was made: collisions, skill preconditions and the task automaton. Returns the
-/// verdict; `verify_reason` says why not. Raises for bad input (`PlanJsonError`,
-/// `LtlSyntaxError`, `TaskError`, `GroundingError`).
+/// verdict; `verify_reason` says why not. `embedder` and `similarity_threshold` as for
+/// `plan` (a plan grounded with an embedder needs it to be re-verified). Raises for bad
+/// input (`PlanJsonError`, `LtlSyntaxError`, `TaskError`, `GroundingError`).
 #[pyfunction]
-#[pyo3(signature = (plan, scene, *, frame = "viewer", thresholds = None, trace_step = 0.025))]
+#[pyo3(signature = (plan, scene, *, frame = "viewer", thresholds = None, trace_step = 0.025,
+    embedder = None, similarity_threshold = None))]
+#[allow(clippy::too_many_arguments, reason = "mirrors the CLI's flags")]
 pub fn verify(
     py: Python<'_>,
     plan: &Bound<'_, PyAny>,
@@ -220,13 +276,27 @@ pub fn verify(
     frame: &str,
     thresholds: Option<&Bound<'_, PyDict>>,
     trace_step: f64,
+    embedder: Option<&Bound<'_, PyAny>>,
+    similarity_threshold: Option<f64>,
 ) -> PyResult<bool> {
-    verify_reason(py, plan, scene, frame, thresholds, trace_step).map(|r| r.is_none())
+    verify_reason(
+        py,
+        plan,
+        scene,
+        frame,
+        thresholds,
+        trace_step,
+        embedder,
+        similarity_threshold,
+    )
+    .map(|r| r.is_none())
 }
 
 /// As `verify`, but returns `None` for a valid plan and the first violation otherwise.
 #[pyfunction]
-#[pyo3(signature = (plan, scene, *, frame = "viewer", thresholds = None, trace_step = 0.025))]
+#[pyo3(signature = (plan, scene, *, frame = "viewer", thresholds = None, trace_step = 0.025,
+    embedder = None, similarity_threshold = None))]
+#[allow(clippy::too_many_arguments, reason = "mirrors the CLI's flags")]
 pub fn verify_reason(
     py: Python<'_>,
     plan: &Bound<'_, PyAny>,
@@ -234,6 +304,8 @@ pub fn verify_reason(
     frame: &str,
     thresholds: Option<&Bound<'_, PyDict>>,
     trace_step: f64,
+    embedder: Option<&Bound<'_, PyAny>>,
+    similarity_threshold: Option<f64>,
 ) -> PyResult<Option<String>> {
     let owned;
     let p: &Plan = if let Ok(p) = plan.cast::<PyPlan>() {
@@ -245,11 +317,19 @@ pub fn verify_reason(
     } else {
         return Err(PyTypeError::new_err("expected a Plan or plan JSON text"));
     };
-    let options = Options {
-        trace_step,
-        ..grounding_options(py, frame, thresholds)?
-    };
+    let embedder = embed::embedder_arg(embedder, &["similarity"])?;
+    let options = embed::with_similarity(
+        Options {
+            trace_step,
+            ..grounding_options(py, frame, thresholds)?
+        },
+        embedder.as_ref(),
+        similarity_threshold,
+    )?;
     let verdict = py.detach(|| limp_pipeline::verify(p, &scene.inner, &options));
+    if let Some(embedder) = &embedder {
+        embedder.raise_kept()?;
+    }
     match verdict {
         Ok(Ok(())) => Ok(None),
         Ok(Err(violation)) => Ok(Some(violation.to_string())),

@@ -10,7 +10,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::errors;
+use crate::{embed, errors};
 
 /// A validated scene with its derived maps (voxels, navigation grid, semantic map).
 #[pyclass(module = "limp_py._native", name = "Scene", frozen)]
@@ -368,27 +368,104 @@ fn thresholds_items(d: Option<&Bound<'_, PyDict>>) -> PyResult<Option<Vec<(Strin
     .transpose()
 }
 
+/// Resolves the descriptor `crd` in `scene` with the options of `ground`; the canonical
+/// descriptor and the grounding (a failure is part of it, not an error).
+#[allow(clippy::too_many_arguments, reason = "the options of `ground`")]
+fn run_grounding(
+    py: Python<'_>,
+    scene: &PyScene,
+    crd: &str,
+    frame: &str,
+    thresholds: Option<&Bound<'_, PyDict>>,
+    embedder: Option<&Bound<'_, PyAny>>,
+    similarity_threshold: Option<f64>,
+) -> PyResult<(String, limp_pipeline::Grounding)> {
+    let referent = limp_crd::parse_referent(crd).map_err(|e| errors::parse_error(py, crd, &e))?;
+    let embedder = embed::embedder_arg(embedder, &["similarity"])?;
+    let options = embed::with_similarity(
+        grounding_options(py, frame, thresholds)?,
+        embedder.as_ref(),
+        similarity_threshold,
+    )?;
+    let grounding = py.detach(|| limp_pipeline::ground(&scene.inner, &referent, &options));
+    if let Some(embedder) = &embedder {
+        embedder.raise_kept()?;
+    }
+    let descriptor = referent.to_string();
+    let grounding = grounding.map_err(|e| errors::pipeline_error(py, &descriptor, &e))?;
+    Ok((descriptor, grounding))
+}
+
 /// The ids of the instances of `scene` that the referent descriptor `crd` resolves to,
 /// in scene order (`limp ground`). `frame`: `"viewer"` (the robot's start pose) or
-/// `"map"`; `thresholds`: comparator threshold overrides, metres. Raises
-/// `LtlSyntaxError` for a bad descriptor, `UnknownLabelError` / `NoMatchError` when
-/// nothing matches, `ConfigError` for a bad threshold.
+/// `"map"`; `thresholds`: comparator threshold overrides, metres; `embedder`: an object
+/// with `similarity(name, label) -> float` (`limp_py.embedding.SentenceEmbedder`) whose
+/// score, when at least `similarity_threshold` (default 0.7), matches a label that no
+/// rule matches (the `similar` rank). Raises `LtlSyntaxError` for a bad descriptor,
+/// `UnknownLabelError` / `NoMatchError` when nothing matches, `ConfigError` for a bad
+/// threshold.
 #[pyfunction]
-#[pyo3(signature = (scene, crd, *, frame = "viewer", thresholds = None))]
+#[pyo3(signature = (scene, crd, *, frame = "viewer", thresholds = None, embedder = None,
+    similarity_threshold = None))]
 pub fn ground(
     py: Python<'_>,
     scene: &PyScene,
     crd: &str,
     frame: &str,
     thresholds: Option<&Bound<'_, PyDict>>,
+    embedder: Option<&Bound<'_, PyAny>>,
+    similarity_threshold: Option<f64>,
 ) -> PyResult<Vec<String>> {
-    let referent = limp_crd::parse_referent(crd).map_err(|e| errors::parse_error(py, crd, &e))?;
-    let options = grounding_options(py, frame, thresholds)?;
-    let grounding = py
-        .detach(|| limp_pipeline::ground(&scene.inner, &referent, &options))
-        .map_err(|e| errors::pipeline_error(py, &referent.to_string(), &e))?;
+    let (descriptor, grounding) = run_grounding(
+        py,
+        scene,
+        crd,
+        frame,
+        thresholds,
+        embedder,
+        similarity_threshold,
+    )?;
     match grounding.failure {
         None => Ok(grounding.resolution.ids),
-        Some(e) => Err(errors::crd_error(py, &referent.to_string(), &e)),
+        Some(e) => Err(errors::crd_error(py, &descriptor, &e)),
     }
+}
+
+/// As `ground`, with the explanation (`limp ground --json`): a dict with `crd` (the
+/// canonical descriptor), `matches` (the ids), `failure` (why nothing matches, or
+/// `None`) and `explanation` (every sub-descriptor's candidates, each with its
+/// `label_match` rule — `exact`, `head` or `similar` with its `score` — and verdict).
+/// Matching nothing is not an error here.
+#[pyfunction]
+#[pyo3(signature = (scene, crd, *, frame = "viewer", thresholds = None, embedder = None,
+    similarity_threshold = None))]
+pub fn ground_explained<'py>(
+    py: Python<'py>,
+    scene: &PyScene,
+    crd: &str,
+    frame: &str,
+    thresholds: Option<&Bound<'_, PyDict>>,
+    embedder: Option<&Bound<'_, PyAny>>,
+    similarity_threshold: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (descriptor, grounding) = run_grounding(
+        py,
+        scene,
+        crd,
+        frame,
+        thresholds,
+        embedder,
+        similarity_threshold,
+    )?;
+    let explanation = serde_json::to_string(&grounding.resolution.explanation)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let report = PyDict::new(py);
+    report.set_item("crd", descriptor)?;
+    report.set_item("matches", grounding.resolution.ids)?;
+    report.set_item("failure", grounding.failure.map(|e| e.to_string()))?;
+    report.set_item(
+        "explanation",
+        json_module(py)?.call_method1("loads", (explanation,))?,
+    )?;
+    Ok(report)
 }
