@@ -157,6 +157,14 @@ def test_an_embedder_that_raises_surfaces_its_exception(lab: limp_py.Scene) -> N
     with pytest.raises(TypeError, match="similarity"):
         limp_py.ground(lab, "kitty", embedder=object())  # type: ignore[arg-type]
 
+    class OnlySimilarity:
+        def similarity(self, a: str, b: str) -> float:
+            return 0.0
+
+    # The LLM's example retrieval needs `embed` as well.
+    with pytest.raises(TypeError, match="`embed`"):
+        limp_py.plan(lab, "go to the kitty", translator="llm", embedder=OnlySimilarity())
+
 
 # --- the LLM translator's in-context examples --------------------------------------------
 
