@@ -1,6 +1,7 @@
 //! A direct, unmemoised reading of the resolution rule (`docs/semantics.md`): "instance
 //! `i` satisfies `x::c(a)` iff its label matches `x` and some other instance `j` of the
-//! resolution of `a` satisfies `c(i, j)`" (eq. A.3), then the two refinements: a singular
+//! resolution of `a` satisfies `c(i, j)`" (eq. A.3; the similarity hook only where no label
+//! matches by the rules), then the two refinements: a singular
 //! referent that no candidate satisfies takes those that satisfy it within the tolerance
 //! band (graded relations), and only the candidates of the best label rank are kept.
 //! Every argument is resolved again for every candidate, so this is exponential in the
@@ -55,11 +56,22 @@ fn satisfies_at(
 /// The instances `referent` resolves to (its best label rank) and every candidate that
 /// passed whatever its rank, both in map order.
 fn resolve_both(grounder: &Grounder<'_>, referent: &Referent) -> (Vec<usize>, Vec<usize>) {
-    let labelled: Vec<(usize, u8)> = (0..grounder.map().len())
-        .filter_map(|x| {
-            let label = &grounder.map().instances.get(x)?.label;
-            let rank = grounder.matcher().matches(&referent.name, label)?.rank();
-            Some((x, rank))
+    // The similarity hook counts only when no label of the map matches by the rules.
+    let matcher = grounder.matcher();
+    let query = matcher.phrase(&referent.name);
+    let instances = &grounder.map().instances;
+    let by_rule = |label: &str| matcher.rule_match_phrases(&query, &matcher.phrase(label));
+    let any_rule = instances.iter().any(|i| by_rule(&i.label).is_some());
+    let labelled: Vec<(usize, u8)> = instances
+        .iter()
+        .enumerate()
+        .filter_map(|(x, i)| {
+            let kind = if any_rule {
+                by_rule(&i.label)
+            } else {
+                matcher.similar(&query, &i.label)
+            };
+            Some((x, kind?.rank()))
         })
         .collect();
     let passing = |config: &ComparatorConfig, wide: bool| -> Vec<(usize, u8)> {
