@@ -250,6 +250,7 @@ def plan(
     thresholds: dict[str, float] | None = None,
     embedder: _LabelSimilarity | None = None,
     similarity_threshold: float | None = None,
+    strict: bool = False,
 ) -> Plan: ...
 def verify(
     plan: Plan | str,

@@ -180,3 +180,16 @@ def test_gil_is_released_while_planning(home: limp_py.Scene) -> None:
     during = [t for t in ticks if t0 < t < t1]
     # With the GIL held for the whole call the thread could not run at all.
     assert len(during) >= 5, f"{len(during)} ticks in {t1 - t0:.3f} s of planning"
+
+
+def test_an_ambiguous_referent_is_recorded_and_strict_refuses_it() -> None:
+    from conftest import SCENES
+
+    lab = limp_py.Scene.from_spec(SCENES / "lab_lounge.json")
+    plan = json.loads(limp_py.plan(lab, formula="F near[table]").to_json())
+    (table,) = plan["referents"]
+    assert [i["id"] for i in table["resolved"]] == ["table_1", "table_2"]
+    assert table["ambiguity"]["chosen"] == [plan["steps"][0]["target_id"]]
+    with pytest.raises(limp_py.InfeasibleError, match="strict refuses to choose"):
+        limp_py.plan(lab, formula="F near[table]", strict=True)
+    assert limp_py.plan(lab, formula="F near[brown_table]", strict=True).verified

@@ -22,14 +22,41 @@ pub fn report(result: anyhow::Result<Status>) -> std::process::ExitCode {
             if is_broken_pipe(&error) {
                 return std::process::ExitCode::SUCCESS;
             }
-            let mut stderr = std::io::stderr().lock();
-            let _ = writeln!(stderr, "limp failed: {error}");
-            for cause in error.chain().skip(1) {
-                let _ = writeln!(stderr, "  Cause: {cause}");
-            }
+            let _ = write_chain(&mut std::io::stderr().lock(), "limp failed", error.as_ref());
             std::process::ExitCode::from(2)
         }
     }
+}
+
+/// Writes `error` as `{prefix}: message` and one `  Cause:` line per source, leaving out
+/// a cause whose text the line before already says (an error that quotes its source).
+pub fn write_chain(
+    out: &mut impl Write,
+    prefix: &str,
+    error: &(dyn std::error::Error + 'static),
+) -> std::io::Result<()> {
+    let mut said = error.to_string();
+    writeln!(out, "{prefix}: {said}")?;
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !said.contains(&text) {
+            writeln!(out, "  Cause: {text}")?;
+        }
+        said = text;
+        cause = c.source();
+    }
+    Ok(())
+}
+
+/// Whether a façade error means "no answer" rather than bad input: a referent of the
+/// formula or plan grounds to nothing in the scene (exit 1, as `limp ground`).
+pub fn is_no_answer(error: &limp_pipeline::Error) -> bool {
+    matches!(
+        error,
+        limp_pipeline::Error::Plan(limp_planner::Error::Grounding { .. })
+            | limp_pipeline::Error::Verify(limp_planner::Error::Grounding { .. })
+    )
 }
 
 fn is_broken_pipe(error: &anyhow::Error) -> bool {

@@ -22,9 +22,14 @@ pub struct GroundingArgs {
     pub frame: FrameArg,
     /// Override a comparator threshold, metres (repeatable): `isleftof=0.2`. Names:
     /// isbetween, isabove, isbelow, isleftof, isrightof, isinfrontof, isbehind, isnextto,
-    /// nextto_center_distance, footprint_margin, footprint_radius.
+    /// direction_range, nextto_center_distance, footprint_margin, footprint_radius.
     #[arg(long = "comparator-threshold", value_name = "NAME=VALUE")]
     pub comparator_threshold: Vec<String>,
+    /// Refuse instead of guessing: no nearest matches for relations that hold for no
+    /// candidate, and no plan when a singular referent ("the table") matches several
+    /// objects (exit 1).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 impl GroundingArgs {
@@ -35,6 +40,7 @@ impl GroundingArgs {
                 FrameArg::Viewer => FrameChoice::Viewer,
                 FrameArg::Map => FrameChoice::Map,
             },
+            strict: self.strict,
             ..Options::default()
         };
         for assignment in &self.comparator_threshold {
@@ -44,5 +50,25 @@ impl GroundingArgs {
                 .context("bad --comparator-threshold")?;
         }
         Ok(options)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        grounding: super::GroundingArgs,
+    }
+
+    #[test]
+    fn help_lists_every_threshold_name() {
+        let help = Cli::command().render_long_help().to_string();
+        for name in limp_crd::ComparatorConfig::NAMES {
+            assert!(help.contains(name), "--help does not list {name}:\n{help}");
+        }
+        assert!(help.contains("--strict"));
     }
 }

@@ -115,7 +115,7 @@ fn a_long_referent_is_quoted_cut() {
     let name = "x".repeat(100_000);
     let formula = format!("F near[{name}]");
     let (code, _, err) = limp_text(&["plan", "--map", home.to_str().unwrap(), "--ltl", &formula]);
-    assert_eq!(code, 2, "{err}");
+    assert_eq!(code, 1, "grounding to nothing is no answer: {err}");
     assert!(err.len() < 1000, "{} bytes of error", err.len());
     assert!(
         err.contains("cannot ground `xxxxxxxxxxxxxxxxxxxxxxxx…"),

@@ -269,7 +269,8 @@ fn under_frame_map_the_glyph_shows_the_map_axes() {
 
 #[test]
 fn chosen_targets_candidates_avoid_zones_start_and_viewer_frame_are_drawn_checkably() {
-    // Home: five chairs (a sofa chair among them), two sinks; the robot starts at
+    // Home: four chairs labelled "chair" (the "sofa chair" is outranked by them), two
+    // sinks; the robot starts at
     // (3, 1.2) facing +y (yaw π/2).
     let (els, plan, spec) = plan_svg("home", HOME_TASK, &[]);
     check_layers_and_legend(&els);
@@ -322,7 +323,7 @@ fn chosen_targets_candidates_avoid_zones_start_and_viewer_frame_are_drawn_checka
     // The viewer frame: x along the start heading, y a quarter turn anticlockwise.
     check_frame(&els, "viewer frame", yaw);
 
-    // The chosen chair: filled, thick outline; the other four: dashed outlines; all
+    // The chosen chair: filled, thick outline; the other three: dashed outlines; all
     // labelled by id, the chosen one in bold.
     let chosen = plan["steps"][0]["target_id"].as_str().unwrap();
     let chairs: Vec<&str> = plan["referents"]
@@ -336,7 +337,8 @@ fn chosen_targets_candidates_avoid_zones_start_and_viewer_frame_are_drawn_checka
         .iter()
         .map(|i| i["id"].as_str().unwrap())
         .collect();
-    assert_eq!(chairs.len(), 5);
+    assert_eq!(chairs.len(), 4);
+    assert!(!chairs.contains(&"sofa_chair_1"));
     assert!(chairs.contains(&chosen));
     let chosen_fill = els.iter().find(|e| e.class() == "chosen").unwrap().attrs["fill"].clone();
     for id in &chairs {

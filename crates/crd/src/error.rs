@@ -2,7 +2,8 @@
 
 use std::fmt::Write as _;
 
-use crate::explain::{Explanation, Verdict};
+use crate::comparators::{Detail, NextToBasis};
+use crate::explain::{Explanation, Rejection, Verdict};
 use crate::label::ClosestLabel;
 use crate::shown::{compact, quote};
 
@@ -79,9 +80,10 @@ pub enum Error {
     },
     /// Instances carry the labels, but the spatial constraints reject every one.
     #[error(
-        "`{}` matches no instance: {}",
+        "`{}` matches no instance: {}{}",
         quote(.descriptor),
-        rejections(explanation, *node)
+        rejections(explanation, *node),
+        widening(explanation, *node)
     )]
     NoMatch {
         /// The innermost (sub-)descriptor that resolved to no instance although its
@@ -110,6 +112,61 @@ fn list_labels(closest: &[ClosestLabel]) -> String {
     }
     let labels: Vec<String> = closest.iter().map(|c| format!("\"{}\"", c.label)).collect();
     format!("; closest labels: {}", labels.join(", "))
+}
+
+/// How to widen the threshold that stopped the nearest miss among `node`'s candidates:
+/// the threshold's name and the value that would accept it (rounded up to 5 cm), as the
+/// CLI's `--comparator-threshold` takes it. Empty when no distance threshold stopped it.
+fn widening(explanation: &Explanation, node: usize) -> String {
+    let Some(node) = explanation.nodes.get(node) else {
+        return String::new();
+    };
+    let nearest = node
+        .candidates
+        .iter()
+        .filter_map(|c| match &c.verdict {
+            Verdict::Rejected {
+                reason: Rejection::Comparator { nearest },
+                ..
+            } => Some((c.id.as_str(), nearest)),
+            _ => None,
+        })
+        .min_by(|a, b| {
+            a.1.measurement
+                .shortfall()
+                .total_cmp(&b.1.measurement.shortfall())
+        });
+    let Some((id, evaluation)) = nearest else {
+        return String::new();
+    };
+    let m = &evaluation.measurement;
+    let (name, needed) = match m.detail {
+        Detail::NextTo { basis } => {
+            let name = if basis == NextToBasis::CenterDistance {
+                "nextto_center_distance"
+            } else {
+                "isnextto"
+            };
+            (name, m.value)
+        }
+        Detail::Axis { gap, range } if gap > range && m.value > m.threshold => {
+            ("direction_range", gap)
+        }
+        Detail::Between {
+            projection: Some(p),
+            ..
+        } if (0.0..=1.0).contains(&p) => ("isbetween", m.value),
+        _ => return String::new(),
+    };
+    if !needed.is_finite() {
+        return String::new();
+    }
+    let value = (needed * 20.0).ceil() / 20.0;
+    format!(
+        " (to accept {id}, widen `{name}` to {}: --comparator-threshold {name}={})",
+        compact(value),
+        compact(value)
+    )
 }
 
 fn rejections(explanation: &Explanation, node: usize) -> String {

@@ -401,8 +401,10 @@ pub struct ClosestLabel {
 }
 
 /// The least closeness a label needs to be suggested for a referent that matched nothing
-/// (`kettel` and "kettle" are 0.67, `green_kettle` and "kettle bell" 0.33, `sofa` and "zebra" 0.2).
-pub const MIN_CLOSENESS: f64 = 0.3;
+/// (`kettel` and "kettle" are 0.67, `green_kettle` and "tea kettle" 0.67; `green_kettle`
+/// and "kettle bell" 0.33, `xylophone` and "laptop" 0.33, `sofa` and "zebra" 0.2 are
+/// left out).
+pub const MIN_CLOSENESS: f64 = 0.4;
 
 /// Decides whether a referent name matches an instance label.
 pub struct LabelMatcher {
@@ -789,12 +791,12 @@ mod tests {
         assert_eq!(closest[0].label, "ketle");
         let closest = m.closest_labels("green_kettle", labels, 10);
         let listed: Vec<&str> = closest.iter().map(|c| c.label.as_str()).collect();
-        assert!(listed.contains(&"tea kettle") && listed.contains(&"kettle bell"));
+        assert!(listed.contains(&"tea kettle"), "{listed:?}");
         assert!(
             !listed.contains(&"sofa") && !listed.contains(&"television"),
             "{listed:?}"
         );
-        assert!(closest[0].label == "tea kettle" || closest[0].label == "kettle bell");
+        assert_eq!(closest[0].label, "tea kettle");
         assert!(closest.windows(2).all(|w| w[0].score >= w[1].score));
         let twice = m.closest_labels("sofa", ["sofa", "sofa", "zebra"], 10);
         assert_eq!(
@@ -810,6 +812,8 @@ mod tests {
             score("kettel", "kettle")
         );
         assert!((score("green_kettle", "kettle bell") - 0.33).abs() < 0.01);
+        assert!((score("green_kettle", "tea kettle") - 0.67).abs() < 0.01);
+        assert!((score("xylophone", "laptop") - 0.33).abs() < 0.01);
         assert!(
             (score("sofa", "zebra") - 0.2).abs() < 0.01,
             "{}",

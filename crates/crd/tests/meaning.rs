@@ -50,17 +50,29 @@ fn an_exact_label_beats_a_synonym() {
             ..
         }
     ));
-    assert!(res.explanation.to_string().contains("trash_can_1 (trash can, synonym)"));
+    assert!(
+        res.explanation
+            .to_string()
+            .contains("trash_can_1 (trash can, synonym)")
+    );
     // Without the exact label the synonym serves.
     let map = SemanticMap::new(vec![boxed("trash_can_1", "trash can", [1.0, 0.0], BIN)]);
-    assert_eq!(ground(&Grounder::new(&map, Frame::Map), "dustbin").ids, ["trash_can_1"]);
+    assert_eq!(
+        ground(&Grounder::new(&map, Frame::Map), "dustbin").ids,
+        ["trash_can_1"]
+    );
 }
 
 #[test]
 fn an_exact_label_beats_a_qualified_one_sharing_a_word() {
     let map = SemanticMap::new(vec![
         boxed("elevator_1", "purple elevator", [0.0, 0.0], [1.5, 0.1, 2.1]),
-        boxed("elevator_2", "purple door elevator", [6.0, 0.0], [1.5, 0.1, 2.1]),
+        boxed(
+            "elevator_2",
+            "purple door elevator",
+            [6.0, 0.0],
+            [1.5, 0.1, 2.1],
+        ),
     ]);
     let g = Grounder::new(&map, Frame::Map);
     assert_eq!(ground(&g, "purple_elevator").ids, ["elevator_1"]);
@@ -111,7 +123,12 @@ fn singular_next_to_is_graded_and_strict_refuses() {
     // "the brown bag next to the green seat" at a 0.70 m gap (threshold 0.5 m).
     let map = SemanticMap::new(vec![
         boxed("seat_1", "green seat", [0.0, 0.0], [0.8, 0.8, 0.85]),
-        boxed("bag_1", "brown bag", [0.4 + 0.7 + 0.2, 0.0], [0.4, 0.2, 0.4]),
+        boxed(
+            "bag_1",
+            "brown bag",
+            [0.4 + 0.7 + 0.2, 0.0],
+            [0.4, 0.2, 0.4],
+        ),
         boxed("bag_2", "brown bag", [6.0, 0.0], [0.4, 0.2, 0.4]),
     ]);
     let g = Grounder::new(&map, Frame::Map);
@@ -123,15 +140,26 @@ fn singular_next_to_is_graded_and_strict_refuses() {
     assert!(text.contains("gap 0.70 m"), "{text}");
     // Strict: no answer.
     let strict = Grounder::new(&map, Frame::Map).with_graded(false);
-    assert!(ground(&strict, "brown_bag::isnextto(green_seat)").ids.is_empty());
+    assert!(
+        ground(&strict, "brown_bag::isnextto(green_seat)")
+            .ids
+            .is_empty()
+    );
     // A plural referent means every bag that is next to it: never graded.
-    assert!(ground(&g, "brown_bags::isnextto(green_seat)").ids.is_empty());
+    assert!(
+        ground(&g, "brown_bags::isnextto(green_seat)")
+            .ids
+            .is_empty()
+    );
     // Two bags in the band are both returned (an ambiguity the plan reports).
     let mut two = map.instances.clone();
     two.push(boxed("bag_3", "brown bag", [-1.2, 0.0], [0.4, 0.2, 0.4]));
     let map = SemanticMap::new(two);
     let g = Grounder::new(&map, Frame::Map);
-    assert_eq!(ground(&g, "brown_bag::isnextto(green_seat)").ids, ["bag_1", "bag_3"]);
+    assert_eq!(
+        ground(&g, "brown_bag::isnextto(green_seat)").ids,
+        ["bag_1", "bag_3"]
+    );
 }
 
 #[test]

@@ -48,6 +48,9 @@ pub struct ExecuteOptions {
     pub frame: Frame,
     /// The comparator thresholds.
     pub comparators: ComparatorConfig,
+    /// Graded relations for singular referents (true; false under `--strict`), as the
+    /// plan was grounded.
+    pub graded: bool,
     /// Replans allowed before the run gives up (5).
     pub max_replans: usize,
     /// Tries of one pick or release before replanning (3).
@@ -78,6 +81,7 @@ impl ExecuteOptions {
             planner,
             frame,
             comparators,
+            graded: true,
             max_replans: 5,
             skill_attempts: 3,
             moved_tolerance: 0.25,
@@ -382,7 +386,9 @@ struct Monitor<'a> {
 
 impl Monitor<'_> {
     fn grounder<'m>(&self, map: &'m SemanticMap) -> Grounder<'m> {
-        Grounder::new(map, self.options.frame).with_config(self.options.comparators)
+        Grounder::new(map, self.options.frame)
+            .with_config(self.options.comparators)
+            .with_graded(self.options.graded)
     }
 
     /// Follows `plan`, replanning as needed, until the task is done or cannot be.

@@ -12,11 +12,14 @@ use crate::options::Options;
 /// robot start: referents keep the meaning they had when the plan was asked for).
 #[must_use]
 pub fn execute_options(scene: &Scene, options: &Options) -> ExecuteOptions {
-    ExecuteOptions::new(
-        options.planner_config(),
-        options.frame.in_scene(scene),
-        options.comparators,
-    )
+    ExecuteOptions {
+        graded: !options.strict,
+        ..ExecuteOptions::new(
+            options.planner_config(),
+            options.frame.in_scene(scene),
+            options.comparators,
+        )
+    }
 }
 
 /// Carries out `plan` in `scene` on `executor`, monitoring and replanning

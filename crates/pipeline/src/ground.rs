@@ -38,8 +38,9 @@ pub fn ground(scene: &Scene, referent: &Referent, options: &Options) -> Result<G
 /// The grounder of `scene`'s semantic map `map` under `options` (with its label
 /// similarity, when there is one).
 pub(crate) fn grounder<'m>(scene: &Scene, map: &'m SemanticMap, options: &Options) -> Grounder<'m> {
-    let grounder =
-        Grounder::new(map, options.frame.in_scene(scene)).with_config(options.comparators);
+    let grounder = Grounder::new(map, options.frame.in_scene(scene))
+        .with_config(options.comparators)
+        .with_graded(!options.strict);
     match &options.label_similarity {
         None => grounder,
         Some(hook) => {

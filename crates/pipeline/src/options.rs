@@ -111,6 +111,10 @@ pub struct Options {
     /// Label similarity for grounding, beyond the rules (none: the rules alone, as the
     /// CLI).
     pub label_similarity: Option<SimilarityHook>,
+    /// Refuse instead of guessing (false): no graded relations (a singular referent's
+    /// nearest match within the tolerance band), and a plan that had to choose among
+    /// several instances of a singular referent is no plan (`docs/semantics.md`).
+    pub strict: bool,
 }
 
 impl Default for Options {
@@ -124,6 +128,7 @@ impl Default for Options {
             comparators: ComparatorConfig::default(),
             trace_step: planner.trace_step,
             label_similarity: None,
+            strict: false,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! environment, grounder and planner configuration built one way.
 
 use limp_ltl::{Atom, Formula};
-use limp_planner::{Environment, Plan, PlanOutcome, StepMap, Violation};
+use limp_planner::{Environment, Infeasibility, Plan, PlanOutcome, StepMap, Violation};
 use limp_scene_io::Scene;
 
 use crate::error::{Error, Result};
@@ -49,7 +49,36 @@ pub fn plan(
         &options.planner_config(),
     )
     .map_err(Error::Plan)?;
-    Ok(PlanRun { outcome, maps })
+    match outcome {
+        PlanOutcome::Planned(plan) if options.strict => match refuse_ambiguity(&plan) {
+            Some(why) => Ok(PlanRun {
+                outcome: PlanOutcome::Infeasible(why),
+                maps: Vec::new(),
+            }),
+            None => Ok(PlanRun {
+                outcome: PlanOutcome::Planned(plan),
+                maps,
+            }),
+        },
+        outcome => Ok(PlanRun { outcome, maps }),
+    }
+}
+
+/// Under [`Options::strict`], the first singular referent the plan had to choose an
+/// instance of, as the reason there is no plan.
+fn refuse_ambiguity(plan: &Plan) -> Option<Infeasibility> {
+    let r = plan.referents.iter().find(|r| r.ambiguity.is_some())?;
+    let ids: Vec<&str> = r.resolved.iter().map(|i| i.id.as_str()).collect();
+    Some(Infeasibility {
+        subgoal: r.crd.clone(),
+        reason: format!(
+            "`{}` names one object but {} match ({}); --strict refuses to choose: name \
+             it more precisely",
+            r.crd,
+            ids.len(),
+            ids.join(", ")
+        ),
+    })
 }
 
 /// Re-verifies `plan` in `scene`, however it was made: collisions, skill preconditions

@@ -93,7 +93,7 @@ const DELIVERIES: [(&str, &str, &str, &str, [f64; 3]); 5] = [
         "green_plush_toy",
         "plush_toy_green",
         "sink",
-        [12.5, 8.0, 0.15],
+        [7.9, 10.2, 0.15],
     ),
     ("apartment", "coke", "coke_1", "sink", [4.0, 1.4, 0.981]),
     (

@@ -44,7 +44,9 @@ pub mod verify;
 pub mod world;
 
 pub use error::{Error, Result};
-pub use plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
+pub use plan::{
+    Ambiguity, AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill,
+};
 pub use progressive::{
     Environment, Infeasibility, MAX_SAMPLES, PlanOutcome, PlannerConfig, Resume, StepMap, plan,
     plan_from, plan_with_maps,

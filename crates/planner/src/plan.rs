@@ -40,6 +40,20 @@ pub struct ReferentReport {
     pub crd: String,
     /// The matching instances.
     pub resolved: Vec<ResolvedInstance>,
+    /// Set when a singular referent the plan acts on ("the table") matched several
+    /// instances: which the plan used, and why.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ambiguity: Option<Ambiguity>,
+}
+
+/// A singular referent that resolved to several instances, and the plan's choice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ambiguity {
+    /// The instances the plan's steps went to, picked or released at.
+    pub chosen: Vec<String>,
+    /// Why those.
+    pub why: String,
 }
 
 /// One instance a referent resolved to.

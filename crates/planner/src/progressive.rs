@@ -16,13 +16,15 @@
 use limp_automaton::{Letter, StateId, TaskAutomaton};
 use limp_crd::Grounder;
 use limp_fmt_star::{EuclideanSpace, FmtStar, FmtStarConfig, Termination, path_length, shortcut};
-use limp_ltl::{Atom, Formula};
+use limp_ltl::{Atom, BinaryOp, Formula};
 use limp_tpsm::{CellValue, LetterGrid, NavGrid, NearDisc, Tpsm};
 use nalgebra::{Point2, Point3};
 
 use crate::error::{Error, Result};
 use crate::navigation::{CellGoal, TpsmChecker, dilate, free_sampling_cells, reaches_any};
-use crate::plan::{AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill};
+use crate::plan::{
+    Ambiguity, AutomatonReport, Plan, ReferentReport, ResolvedInstance, Step, StepSkill,
+};
 use crate::trace::Run;
 use crate::verify::verify_from;
 use crate::world::{GroundedAtom, World};
@@ -262,6 +264,13 @@ fn plan_resumed(
 ) -> Result<(PlanOutcome, Vec<StepMap>)> {
     config.validate()?;
     let task = TaskAutomaton::new(formula)?;
+    if resume.is_none() && accepts_nothing(&task) {
+        let why = Infeasibility {
+            subgoal: "the task".to_string(),
+            reason: contradiction(formula),
+        };
+        return Ok((PlanOutcome::Infeasible(why), Vec::new()));
+    }
     let world = World::new(grounder, task.atoms(), config.near_threshold)?;
     let initial = match resume {
         None => Run::new(&task),
@@ -320,7 +329,7 @@ fn plan_resumed(
         formula: formula.to_string(),
         scene: scene_name.to_string(),
         near_threshold: config.near_threshold,
-        referents: referent_reports(&world),
+        referents: referent_reports(&world, &steps),
         automaton: AutomatonReport {
             states: task.state_count(),
             path: final_run.states.clone(),
@@ -336,14 +345,63 @@ fn plan_resumed(
     Ok((PlanOutcome::Planned(plan), search.maps))
 }
 
-/// The referents of `world` as reported in a plan.
-pub(crate) fn referent_reports(world: &World<'_>) -> Vec<ReferentReport> {
+/// Whether no trace at all satisfies the task: no accepting state is reachable from the
+/// initial one, whatever the scene.
+fn accepts_nothing(task: &TaskAutomaton<Atom>) -> bool {
+    task.distances_to_acceptance()
+        .get(task.initial())
+        .is_none_or(|&d| d == usize::MAX)
+}
+
+/// Why a task that accepts nothing is contradictory: the formula, and the smallest set of
+/// its top-level conjuncts found to conflict (a pair when one does).
+fn contradiction(formula: &Formula<Atom>) -> String {
+    fn conjuncts<'f>(f: &'f Formula<Atom>, out: &mut Vec<&'f Formula<Atom>>) {
+        match f {
+            Formula::Binary(BinaryOp::And, l, r) => {
+                conjuncts(l, out);
+                conjuncts(r, out);
+            }
+            other => out.push(other),
+        }
+    }
+    let mut parts = Vec::new();
+    conjuncts(formula, &mut parts);
+    let conflicting = |fs: &[&Formula<Atom>]| {
+        let joined = Formula::and_all(fs.iter().map(|f| (*f).clone()));
+        TaskAutomaton::new(&joined).is_ok_and(|t| accepts_nothing(&t))
+    };
+    let single = parts.iter().find(|p| conflicting(&[**p])).map(|p| vec![*p]);
+    let pair = || {
+        parts.iter().enumerate().find_map(|(i, a)| {
+            parts[i + 1..]
+                .iter()
+                .find(|b| conflicting(&[*a, **b]))
+                .map(|b| vec![*a, *b])
+        })
+    };
+    let shown = |fs: Vec<&Formula<Atom>>| {
+        fs.iter()
+            .map(|f| format!("`{f}`"))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    let why = match single.or_else(pair) {
+        Some(fs) if fs.len() == 1 => format!("{} can never hold", shown(fs)),
+        Some(fs) => format!("{} cannot both hold", shown(fs)),
+        None => "its parts cannot all hold together".to_string(),
+    };
+    format!("the task is contradictory: no robot behaviour satisfies `{formula}`; {why}")
+}
+
+/// The referents of `world` as reported in a plan of `steps`, with the ambiguity of
+/// every singular referent the steps act on that matched several instances.
+pub(crate) fn referent_reports(world: &World<'_>, steps: &[Step]) -> Vec<ReferentReport> {
     world
         .referents()
         .iter()
-        .map(|g| ReferentReport {
-            crd: g.crd.clone(),
-            resolved: g
+        .map(|g| {
+            let resolved: Vec<ResolvedInstance> = g
                 .resolution
                 .instances(world.map())
                 .map(|i| ResolvedInstance {
@@ -351,9 +409,46 @@ pub(crate) fn referent_reports(world: &World<'_>) -> Vec<ReferentReport> {
                     label: i.label.clone(),
                     position: [i.center.x, i.center.y, i.center.z],
                 })
-                .collect(),
+                .collect();
+            let singular = !limp_crd::label::is_plural(&g.resolution.explanation.root().name);
+            let ambiguity = (singular && resolved.len() > 1)
+                .then(|| ambiguity(&g.crd, resolved.len(), steps))
+                .flatten();
+            ReferentReport {
+                crd: g.crd.clone(),
+                resolved,
+                ambiguity,
+            }
         })
         .collect()
+}
+
+/// The instances the steps targeted for `crd` (the goal of a navigation or pick, the
+/// receptacle of a release), or `None` when no step acts on it (an avoided referent
+/// means every instance).
+fn ambiguity(crd: &str, candidates: usize, steps: &[Step]) -> Option<Ambiguity> {
+    let mut chosen: Vec<String> = Vec::new();
+    for step in steps {
+        let target_arg = match step.skill {
+            StepSkill::Near | StepSkill::Pick => step.args.first(),
+            StepSkill::Release => step.args.get(1),
+            StepSkill::Move => None,
+        };
+        if target_arg.is_some_and(|a| a == crd)
+            && let Some(id) = &step.target_id
+            && !chosen.contains(id)
+        {
+            chosen.push(id.clone());
+        }
+    }
+    (!chosen.is_empty()).then(|| Ambiguity {
+        chosen,
+        why: format!(
+            "the referent names one object and {candidates} match it; the planner's goal \
+             region covered all of them and the plan went to the one it reached at the \
+             lowest path cost"
+        ),
+    })
 }
 
 /// The run a [`Resume`] describes, checked against the automaton and the world.

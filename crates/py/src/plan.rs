@@ -209,13 +209,14 @@ impl PyPlan {
 /// `translator`). Options as the CLI's flags: `near` (θ, metres), `fmt_samples`, `seed`,
 /// `frame`, `thresholds`. `embedder` (`limp_py.embedding.SentenceEmbedder`) matches
 /// labels no rule matches when their similarity reaches `similarity_threshold` (default
-/// 0.7), and with `translator="llm"` chooses the LLM's examples too. Raises
-/// `InfeasibleError` when no plan exists; a plan the verifier rejects is returned with
+/// 0.7), and with `translator="llm"` chooses the LLM's examples too. `strict` refuses
+/// instead of guessing (`--strict`: no nearest matches, no choosing among several
+/// instances of a singular referent). Raises `InfeasibleError` when no plan exists; a plan the verifier rejects is returned with
 /// `verified == False`.
 #[pyfunction]
 #[pyo3(signature = (scene, instruction = None, formula = None, *, translator = "offline",
     near = 1.0, fmt_samples = 2000, seed = 0, frame = "viewer", thresholds = None,
-    embedder = None, similarity_threshold = None))]
+    embedder = None, similarity_threshold = None, strict = false))]
 #[allow(clippy::too_many_arguments, reason = "mirrors the CLI's flags")]
 pub fn plan(
     py: Python<'_>,
@@ -230,6 +231,7 @@ pub fn plan(
     thresholds: Option<&Bound<'_, PyDict>>,
     embedder: Option<&Bound<'_, PyAny>>,
     similarity_threshold: Option<f64>,
+    strict: bool,
 ) -> PyResult<PyPlan> {
     let embedder = embed::embedder_arg(embedder, embedder_methods(translator))?;
     let options = embed::with_similarity(
@@ -237,6 +239,7 @@ pub fn plan(
             near,
             fmt_samples,
             seed,
+            strict,
             ..grounding_options(py, frame, thresholds)?
         },
         embedder.as_ref(),

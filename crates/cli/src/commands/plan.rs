@@ -88,7 +88,13 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
         Some(f) => f,
         None => return Ok(Status::NoAnswer),
     };
-    let run = limp_pipeline::plan(&scene, &formula, args.instruction.as_deref(), &options)?;
+    let run = match limp_pipeline::plan(&scene, &formula, args.instruction.as_deref(), &options) {
+        Err(e) if crate::exit::is_no_answer(&e) => {
+            crate::exit::write_chain(&mut std::io::stderr().lock(), "no answer", &e)?;
+            return Ok(Status::NoAnswer);
+        }
+        run => run?,
+    };
     let plan = match run.outcome {
         PlanOutcome::Planned(plan) => plan,
         PlanOutcome::Infeasible(why) => {
@@ -178,6 +184,15 @@ fn write_summary(out: &mut impl Write, plan: &Plan) -> std::io::Result<()> {
     for r in &plan.referents {
         let ids: Vec<&str> = r.resolved.iter().map(|i| i.id.as_str()).collect();
         writeln!(out, "  {} -> {}", r.crd, ids.join(", "))?;
+        if let Some(a) = &r.ambiguity {
+            writeln!(
+                out,
+                "    ambiguous: one object meant, {} match; the plan chose {} ({}; --strict refuses)",
+                ids.len(),
+                a.chosen.join(", "),
+                a.why
+            )?;
+        }
     }
     writeln!(out, "steps:")?;
     for (k, step) in plan.steps.iter().enumerate() {

@@ -29,8 +29,13 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     let options = args.grounding.options()?;
     let plan = super::read_plan(&args.plan)?;
     let scene = limp_pipeline::load_scene(&args.map)?;
-    let verdict = limp_pipeline::verify(&plan, &scene, &options)
-        .with_context(|| format!("cannot verify {}", args.plan.display()))?;
+    let verdict = match limp_pipeline::verify(&plan, &scene, &options) {
+        Err(e) if crate::exit::is_no_answer(&e) => {
+            crate::exit::write_chain(&mut std::io::stderr().lock(), "not verified", &e)?;
+            return Ok(Status::NoAnswer);
+        }
+        verdict => verdict.with_context(|| format!("cannot verify {}", args.plan.display()))?,
+    };
     match verdict {
         Ok(()) => {
             writeln!(
