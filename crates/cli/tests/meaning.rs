@@ -129,3 +129,133 @@ fn a_near_miss_names_the_threshold_to_widen() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("--comparator-threshold isnextto="), "{err}");
 }
+
+/// `fixtures/grounding/meaning.json`: an exact label beside a synonym, a qualified label
+/// sharing a word, a chair at the white desk and one 4.6 m away on the same side, two
+/// same-label tables, and a bag 0.70 m from a seat.
+fn meaning_scene() -> String {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/grounding/meaning.json")
+        .to_str()
+        .unwrap()
+        .to_owned()
+}
+
+/// `limp ground --json` of `crd` (with `extra` flags): the exit code and the report.
+fn ground_json(crd: &str, extra: &[&str]) -> (i32, serde_json::Value) {
+    let scene = meaning_scene();
+    let mut args = vec!["ground", "--json", "--map", scene.as_str()];
+    args.extend_from_slice(extra);
+    args.push(crd);
+    let (code, out, err) = limp_text(&args);
+    (
+        code,
+        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}{err}")),
+    )
+}
+
+/// The root node's candidates as (id, rule, verdict).
+fn candidates(report: &serde_json::Value) -> Vec<(String, String, String)> {
+    let explanation = &report["explanation"];
+    let root = &explanation["nodes"][explanation["root"].as_u64().unwrap() as usize];
+    root["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_owned(),
+                c["label_match"]["kind"].as_str().unwrap().to_owned(),
+                c["verdict"]["verdict"].as_str().unwrap().to_owned(),
+            )
+        })
+        .collect()
+}
+
+fn ids(report: &serde_json::Value) -> Vec<&str> {
+    report["matches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["id"].as_str().unwrap())
+        .collect()
+}
+
+#[test]
+fn each_grounding_case_of_the_meaning_scene_follows_its_rule() {
+    let c =
+        |id: &str, rule: &str, verdict: &str| (id.to_owned(), rule.to_owned(), verdict.to_owned());
+
+    let (code, r) = ground_json("dustbin", &[]);
+    assert_eq!((code, ids(&r)), (0, vec!["dustbin_1"]));
+    assert_eq!(
+        candidates(&r),
+        [
+            c("trash_can_1", "synonym", "outranked"),
+            c("dustbin_1", "exact", "accepted")
+        ]
+    );
+
+    let (_, r) = ground_json("purple_elevator", &[]);
+    assert_eq!(ids(&r), ["elevator_1"]);
+    assert_eq!(
+        candidates(&r),
+        [
+            c("elevator_1", "exact", "accepted"),
+            c("elevator_2", "head", "outranked")
+        ]
+    );
+
+    let (_, r) = ground_json("chair::isrightof(white_desk)", &[]);
+    assert_eq!(ids(&r), ["chair_near"]);
+    let far = candidates(&r)
+        .into_iter()
+        .find(|(id, ..)| id == "chair_far")
+        .unwrap();
+    assert_eq!(far.2, "rejected");
+    // With a 5 cm range even the near chair (0.2 m away) is out of the tolerance band
+    // (0.1 m): no answer, and never the far chair.
+    let (code, r) = ground_json(
+        "chair::isrightof(white_desk)",
+        &["--comparator-threshold", "direction_range=0.05"],
+    );
+    assert_eq!((code, ids(&r)), (1, Vec::<&str>::new()));
+
+    // Several same-label anchors: the chair left of either table is the one beside table_1.
+    let (_, r) = ground_json("chair::isleftof(table)", &[]);
+    assert_eq!(ids(&r), ["chair_a"]);
+    let (_, r) = ground_json("table", &[]);
+    assert_eq!(ids(&r), ["table_1", "table_2"]);
+
+    // Graded next to: the nearest match, and --strict refuses it.
+    let (code, r) = ground_json("brown_bag::isnextto(green_seat)", &[]);
+    assert_eq!((code, ids(&r)), (0, vec!["bag_1"]));
+    assert_eq!(candidates(&r), [c("bag_1", "exact", "nearest")]);
+    let (code, r) = ground_json("brown_bag::isnextto(green_seat)", &["--strict"]);
+    assert_eq!((code, ids(&r)), (1, Vec::<&str>::new()));
+    let message = r["failure"]["message"].as_str().unwrap();
+    assert!(
+        message.contains("--comparator-threshold isnextto=0.7"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_meaning_scene_plan_reports_the_ambiguous_table() {
+    let scene = meaning_scene();
+    let (code, out, err) = limp_text(&["plan", "--map", &scene, "--ltl", "F near[table]"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("ambiguous: one object meant, 2 match; the plan chose table_1"),
+        "{out}"
+    );
+    let (code, _, err) = limp_text(&[
+        "plan",
+        "--map",
+        &scene,
+        "--ltl",
+        "F near[table]",
+        "--strict",
+    ]);
+    assert_eq!(code, 1, "{err}");
+}

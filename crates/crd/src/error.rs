@@ -161,7 +161,8 @@ fn widening(explanation: &Explanation, node: usize) -> String {
     if !needed.is_finite() {
         return String::new();
     }
-    let value = (needed * 20.0).ceil() / 20.0;
+    // Rounded up to 5 cm, not past a value already on the grid (0.70 stays 0.70).
+    let value = (needed * 20.0 - 1e-9).ceil() / 20.0;
     format!(
         " (to accept {id}, widen `{name}` to {}: --comparator-threshold {name}={})",
         compact(value),
