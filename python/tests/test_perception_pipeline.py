@@ -174,6 +174,19 @@ def test_centres_are_within_5_cm(world):
     assert max(errors) < 0.05, max(errors)
 
 
+def _decided_by_label_rank(scene: limp_py.Scene, plan: limp_py.Plan) -> bool:
+    """Whether grounding one of the plan's referents in the truth scene set aside a
+    candidate for its label rank ("trash bin" over a "trash can"). A perceived instance
+    carries the query that found it as its label, so the perceived scene cannot make
+    that distinction."""
+    for crd, _ in plan.referents:
+        explanation = limp_py.ground_explained(scene, crd)["explanation"]
+        for node in explanation["nodes"]:
+            if any(c["verdict"]["verdict"] == "outranked" for c in node["candidates"]):
+                return True
+    return False
+
+
 def test_fixture_instructions_plan_to_the_same_objects(world):
     scene, _, found, objects, _, _, _ = world
     perceived = found.scene(name="home_perceived", robot_start=scene.robot_start,
@@ -188,13 +201,16 @@ def test_fixture_instructions_plan_to_the_same_objects(world):
         referents = {i for _, ids in truth_plan.referents for i in ids}
         if not referents <= set(owner.values()):
             continue  # the tour missed a candidate: grounding may rightly differ
+        if _decided_by_label_rank(scene, truth_plan):
+            continue  # perceived labels are the queries: a rank the truth used is gone
         plan = limp_py.plan(perceived, text)
         assert plan.verified, (text, plan.verification_error)
         got = [owner.get(s["target_id"], s["target_id"]) for s in plan.steps]
         want = [s["target_id"] for s in truth_plan.steps]
         assert got == want, text
         compared += 1
-    assert compared >= 8, compared
+    # 7 of home's 25 instructions today (the others miss a candidate or need a rank).
+    assert compared >= 7, compared
 
 
 def test_the_perceived_scene_round_trips_through_a_scene_mcap(world, tmp_path):

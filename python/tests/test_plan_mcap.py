@@ -56,7 +56,10 @@ def test_each_navigation_step_has_a_tpsm_consistent_with_the_scene(planned) -> N
     nav = decoded["/map/nav"][0][1]
     grids = decoded["/plan/tpsm"]
     nav_steps = [k for k, s in enumerate(plan["steps"]) if s.get("path")]
-    assert [t for t, _ in grids] == [(k + 1) * 10**9 for k in nav_steps]
+    # Each step's TPSM is logged when the animation begins that step (its event).
+    events = decoded["/plan/events"]
+    assert len(events) == len(plan["steps"])
+    assert [t for t, _ in grids] == [events[k][0] for k in nav_steps]
     sofa = centers["sofa_red"]
     resolved = {r["crd"]: [i["id"] for i in r["resolved"]] for r in plan["referents"]}
     for (_, grid), k in zip(grids, nav_steps):

@@ -44,13 +44,14 @@ def test_mcap_round_trip(home: limp_py.Scene, tmp_path: Path) -> None:
 
 def test_ground(home: limp_py.Scene) -> None:
     assert limp_py.ground(home, "fridge") == ["fridge_1"]
+    # The labels "chair" are exact; the "sofa chair" is outranked by them.
     assert set(limp_py.ground(home, "chair")) == {
         "chair_living",
-        "sofa_chair_1",
         "chair_kitchen_1",
         "chair_kitchen_2",
         "chair_desk",
     }
+    assert limp_py.ground(home, "sofa_chair") == ["sofa_chair_1"]
     assert limp_py.ground(home, "fridge", frame="map") == ["fridge_1"]
     assert limp_py.ground(home, "fridge", thresholds={"isleftof": 0.2}) == ["fridge_1"]
 
@@ -60,7 +61,10 @@ def test_ground_errors(home: limp_py.Scene) -> None:
         limp_py.ground(home, "giraffe")
     assert isinstance(info.value, limp_py.GroundingError)
     assert info.value.name == "giraffe"
-    assert isinstance(info.value.closest, list) and info.value.closest
+    assert info.value.closest == [], "no label of the home is close to a giraffe"
+    with pytest.raises(limp_py.UnknownLabelError) as info:
+        limp_py.ground(home, "fridg")
+    assert "fridge" in info.value.closest
     with pytest.raises(limp_py.LtlSyntaxError) as syntax:
         limp_py.ground(home, "chair::isleftof(")
     assert syntax.value.source == "chair::isleftof("

@@ -562,19 +562,25 @@ fn head_match(query: &[String], label: &[String]) -> Option<LabelMatch> {
     })
 }
 
+/// How close two phrases are, in `[0, 1]`: the better of their words as written and
+/// their words after synonyms (a misspelt `fridg` is close to "fridge" as written, not to
+/// its canonical `refrigerator`).
 fn closeness(a: &Phrase, b: &Phrase) -> f64 {
-    let sa: std::collections::HashSet<&String> = a.words.iter().collect();
-    let sb: std::collections::HashSet<&String> = b.words.iter().collect();
+    words_closeness(&a.plain, &b.plain).max(words_closeness(&a.words, &b.words))
+}
+
+/// The larger of word overlap (Jaccard) and 1 − edit distance / length of the texts.
+fn words_closeness(a: &[String], b: &[String]) -> f64 {
+    let sa: std::collections::HashSet<&String> = a.iter().collect();
+    let sb: std::collections::HashSet<&String> = b.iter().collect();
     let union = sa.union(&sb).count();
     let jaccard = if union == 0 {
         0.0
     } else {
         sa.intersection(&sb).count() as f64 / union as f64
     };
-    let (ta, tb): (Vec<char>, Vec<char>) = (
-        a.to_string().chars().collect(),
-        b.to_string().chars().collect(),
-    );
+    let (ta, tb): (Vec<char>, Vec<char>) =
+        (a.join(" ").chars().collect(), b.join(" ").chars().collect());
     let longest = ta.len().max(tb.len());
     let edit = if longest == 0 {
         0.0
