@@ -196,6 +196,16 @@ fn each_grounding_case_of_the_meaning_scene_follows_its_rule() {
         ]
     );
 
+    let explanation = &r["explanation"];
+    let root = &explanation["nodes"][explanation["root"].as_u64().unwrap() as usize];
+    let ranks: Vec<u64> = root["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["rank"].as_u64().unwrap())
+        .collect();
+    assert_eq!(ranks, [3, 1], "synonym, exact");
+
     let (_, r) = ground_json("purple_elevator", &[]);
     assert_eq!(ids(&r), ["elevator_1"]);
     assert_eq!(
@@ -258,4 +268,38 @@ fn the_meaning_scene_plan_reports_the_ambiguous_table() {
         "--strict",
     ]);
     assert_eq!(code, 1, "{err}");
+}
+
+#[test]
+fn a_nearest_match_is_said_in_the_plan() {
+    let scene = meaning_scene();
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("plan.json");
+    let (code, out, err) = limp_text(&[
+        "plan",
+        "--map",
+        &scene,
+        "--ltl",
+        "F near[brown_bag::isnextto(green_seat)]",
+        "--output",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let said = "nearest match: bag_1: isnextto(seat_1): gap 0.70 m, over the 0.50 m threshold";
+    assert!(out.contains(said), "{out}");
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(
+        plan["referents"][0]["nearest_matches"][0],
+        "bag_1: isnextto(seat_1): gap 0.70 m, over the 0.50 m threshold"
+    );
+    let (code, _, _) = limp_text(&[
+        "plan",
+        "--map",
+        &scene,
+        "--ltl",
+        "F near[brown_bag::isnextto(green_seat)]",
+        "--strict",
+    ]);
+    assert_eq!(code, 1);
 }

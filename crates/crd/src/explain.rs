@@ -68,6 +68,8 @@ pub struct Candidate {
     pub label: String,
     /// Why the label matched.
     pub label_match: LabelMatch,
+    /// The rule's rank, 1 (exact) to 4 (similar): [`LabelMatch::rank`].
+    pub rank: u8,
     /// Accepted or rejected, and why.
     pub verdict: Verdict,
 }
@@ -294,7 +296,11 @@ impl Explanation {
                         "accepted as the nearest match (no candidate passes at the \
                          thresholds; this one within the tolerance band)",
                     )?;
-                    witnesses
+                    for w in witnesses {
+                        write!(f, "; {}", NearestEvaluation(w))?;
+                    }
+                    writeln!(f)?;
+                    continue;
                 }
                 Verdict::Outranked { witnesses, by } => {
                     write!(f, "passes, but outranked by {} labels", by.rule())?;
@@ -330,6 +336,38 @@ impl fmt::Display for Rejection {
                     comparator.name()
                 )
             }
+        }
+    }
+}
+
+/// A witness of a nearest match, measured in the tolerance band (twice the threshold or
+/// range), shown against the threshold it is over: "gap 0.70 m, over the 0.50 m
+/// threshold".
+pub struct NearestEvaluation<'a>(pub &'a Evaluation);
+
+impl fmt::Display for NearestEvaluation<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let w = self.0;
+        let m = &w.measurement;
+        let over = match m.detail {
+            Detail::NextTo { .. } if m.value > m.threshold / 2.0 => {
+                Some(("gap", m.value, "threshold", m.threshold / 2.0))
+            }
+            Detail::Axis { gap, range } if gap > range / 2.0 => {
+                Some(("gap", gap, "range", range / 2.0))
+            }
+            _ => None,
+        };
+        match over {
+            Some((what, value, name, limit)) => write!(
+                f,
+                "{}({}): {what} {} m, over the {} m {name}",
+                w.comparator.name(),
+                w.args.join(", "),
+                compact(value).places(2),
+                compact(limit).places(2)
+            ),
+            None => write!(f, "{w}"),
         }
     }
 }

@@ -40,7 +40,9 @@ pub mod shown;
 pub use comparators::{Detail, FootprintTest, Measurement, NextToBasis, Placed};
 pub use config::ComparatorConfig;
 pub use error::Error;
-pub use explain::{Candidate, ConstraintNode, Evaluation, Explanation, Node, Rejection, Verdict};
+pub use explain::{
+    Candidate, ConstraintNode, Evaluation, Explanation, NearestEvaluation, Node, Rejection, Verdict,
+};
 pub use frame::Frame;
 pub use label::{ClosestLabel, LabelMatch, LabelMatcher, LabelSimilarity, Phrase, SynonymTable};
 pub use limp_ltl::{Comparator, Constraint, ParseError, Referent, parse_referent};

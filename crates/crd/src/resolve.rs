@@ -399,8 +399,20 @@ impl<'r> Session<'_, '_, 'r> {
                 break;
             }
         }
+        // The band widens only `isnextto` and the directional range: a node with neither
+        // would be checked again at the same thresholds.
+        let banded = referent.constraints.iter().any(|c| {
+            matches!(
+                c.comparator,
+                limp_ltl::Comparator::IsNextTo
+                    | limp_ltl::Comparator::IsLeftOf
+                    | limp_ltl::Comparator::IsRightOf
+                    | limp_ltl::Comparator::IsInFrontOf
+                    | limp_ltl::Comparator::IsBehind
+            )
+        });
         let graded = g.graded
-            && !referent.constraints.is_empty()
+            && banded
             && !crate::label::is_plural(&referent.name)
             && !verdicts.iter().any(Verdict::is_accepted);
         if graded {
@@ -433,6 +445,7 @@ impl<'r> Session<'_, '_, 'r> {
                 id: instance.id.clone(),
                 label: instance.label.clone(),
                 label_match,
+                rank: label_match.rank(),
                 verdict,
             });
         }

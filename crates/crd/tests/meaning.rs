@@ -137,7 +137,10 @@ fn singular_next_to_is_graded_and_strict_refuses() {
     assert!(matches!(verdict_of(&res, "bag_1"), Verdict::Nearest { .. }));
     let text = res.explanation.to_string();
     assert!(text.contains("nearest match"), "{text}");
-    assert!(text.contains("gap 0.70 m"), "{text}");
+    assert!(
+        text.contains("isnextto(seat_1): gap 0.70 m, over the 0.50 m threshold"),
+        "{text}"
+    );
     // Strict: no answer.
     let strict = Grounder::new(&map, Frame::Map).with_graded(false);
     assert!(

@@ -44,6 +44,11 @@ pub struct ReferentReport {
     /// instances: which the plan used, and why.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ambiguity: Option<Ambiguity>,
+    /// The instances taken as the nearest match of a relation that held for none (graded
+    /// relations, `docs/semantics.md`), each with the measurement it is over by:
+    /// `"bag_1: isnextto(seat_1): gap 0.70 m, over the 0.50 m threshold"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub nearest_matches: Vec<String>,
 }
 
 /// A singular referent that resolved to several instances, and the plan's choice.

@@ -418,9 +418,35 @@ pub(crate) fn referent_reports(world: &World<'_>, steps: &[Step]) -> Vec<Referen
                 crd: g.crd.clone(),
                 resolved,
                 ambiguity,
+                nearest_matches: nearest_matches(&g.resolution.explanation),
             }
         })
         .collect()
+}
+
+/// Every nearest match in an explanation, as `id: witness` (`descriptor: id: witness`
+/// below the root).
+fn nearest_matches(explanation: &limp_crd::Explanation) -> Vec<String> {
+    let root = explanation.root();
+    let mut out = Vec::new();
+    for node in &explanation.nodes {
+        for c in &node.candidates {
+            let limp_crd::Verdict::Nearest { witnesses } = &c.verdict else {
+                continue;
+            };
+            let shown: Vec<String> = witnesses
+                .iter()
+                .map(|w| limp_crd::NearestEvaluation(w).to_string())
+                .collect();
+            let prefix = if std::ptr::eq(node, root) {
+                String::new()
+            } else {
+                format!("{}: ", node.descriptor)
+            };
+            out.push(format!("{prefix}{}: {}", c.id, shown.join("; ")));
+        }
+    }
+    out
 }
 
 /// The instances the steps targeted for `crd` (the goal of a navigation or pick, the

@@ -184,6 +184,9 @@ fn write_summary(out: &mut impl Write, plan: &Plan) -> std::io::Result<()> {
     for r in &plan.referents {
         let ids: Vec<&str> = r.resolved.iter().map(|i| i.id.as_str()).collect();
         writeln!(out, "  {} -> {}", r.crd, ids.join(", "))?;
+        for nearest in &r.nearest_matches {
+            writeln!(out, "    nearest match: {nearest}")?;
+        }
         if let Some(a) = &r.ambiguity {
             writeln!(
                 out,
