@@ -94,6 +94,30 @@ pub enum Error {
         /// The full explanation of the resolution.
         explanation: Box<Explanation>,
     },
+    /// A pinned instance ([`crate::Grounder::with_pins`]) is not among the instances the
+    /// descriptor resolves to.
+    #[error(
+        "`{}` is pinned to `{}`, which is not among its matches ({})",
+        quote(.descriptor),
+        quote(.id),
+        list_ids(candidates)
+    )]
+    BadPin {
+        /// The pinned descriptor, canonical form.
+        descriptor: String,
+        /// The pinned instance id.
+        id: String,
+        /// The ids the descriptor resolves to without the pin.
+        candidates: Vec<String>,
+    },
+}
+
+fn list_ids(ids: &[String]) -> String {
+    if ids.is_empty() {
+        "none".to_owned()
+    } else {
+        ids.join(", ")
+    }
 }
 
 fn within(descriptor: &str, name: &str) -> String {

@@ -12,7 +12,7 @@
 //! Every distinct sub-descriptor is resolved once per call (memoised), and every distinct
 //! label is matched once per name.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::rc::Rc;
 
 use limp_ltl::{Constraint, Referent};
@@ -77,6 +77,7 @@ pub struct Grounder<'m> {
     placed: Vec<Placed>,
     groups: Vec<LabelGroup>,
     graded: bool,
+    pins: BTreeMap<String, String>,
 }
 
 impl<'m> Grounder<'m> {
@@ -100,6 +101,7 @@ impl<'m> Grounder<'m> {
             placed,
             groups: Vec::new(),
             graded: true,
+            pins: BTreeMap::new(),
         };
         grounder.group_labels();
         grounder
@@ -243,8 +245,9 @@ impl<'m> Grounder<'m> {
     /// explanation.
     ///
     /// # Errors
-    /// Only for a malformed descriptor: [`Error::Arity`] (a constraint with the wrong
-    /// number of arguments) or [`Error::EmptyName`].
+    /// For a malformed descriptor: [`Error::Arity`] (a constraint with the wrong
+    /// number of arguments) or [`Error::EmptyName`]; and [`Error::BadPin`] when the
+    /// descriptor is pinned ([`Grounder::with_pins`]) to an instance it does not match.
     pub fn ground(&self, referent: &Referent) -> Result<Resolution, Error> {
         let mut session = Session {
             grounder: self,
@@ -254,7 +257,7 @@ impl<'m> Grounder<'m> {
             sets: Vec::new(),
         };
         let root = session.node(referent)?;
-        let indices = session.sets[root].best.clone();
+        let indices = self.pinned(referent, &session.sets[root].best)?;
         let ids = indices
             .iter()
             .map(|&i| self.map.instances[i].id.clone())
@@ -313,6 +316,48 @@ impl<'m> Grounder<'m> {
                 explanation: Box::new(explanation.clone()),
             }
         })
+    }
+}
+
+/// Pins: a person's choice of one instance for a descriptor (the interactive dialog).
+impl Grounder<'_> {
+    /// The same grounder with `pins` (canonical descriptor → instance id): a descriptor
+    /// whose canonical text is pinned resolves to that instance alone, when it is among
+    /// the instances the descriptor resolves to. Only the descriptor itself is pinned,
+    /// not the same text inside another descriptor's constraints.
+    #[must_use]
+    pub fn with_pins(mut self, pins: BTreeMap<String, String>) -> Self {
+        self.pins = pins;
+        self
+    }
+
+    /// The pins ([`Grounder::with_pins`]).
+    pub fn pins(&self) -> &BTreeMap<String, String> {
+        &self.pins
+    }
+
+    /// `indices` (the root resolution of `referent`) narrowed to its pinned instance.
+    fn pinned(&self, referent: &Referent, indices: &[usize]) -> Result<Vec<usize>, Error> {
+        let descriptor = referent.to_string();
+        let Some(id) = self.pins.get(&descriptor) else {
+            return Ok(indices.to_vec());
+        };
+        if indices.is_empty() {
+            // Nothing to choose from: the diagnosis of the empty resolution says why.
+            return Ok(Vec::new());
+        }
+        let id_of = |i: usize| self.map.instances.get(i).map(|x| x.id.as_str());
+        match indices.iter().find(|&&i| id_of(i) == Some(id.as_str())) {
+            Some(&i) => Ok(vec![i]),
+            None => Err(Error::BadPin {
+                descriptor,
+                id: id.clone(),
+                candidates: indices
+                    .iter()
+                    .filter_map(|&i| id_of(i).map(str::to_owned))
+                    .collect(),
+            }),
+        }
     }
 }
 

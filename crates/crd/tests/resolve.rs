@@ -415,3 +415,39 @@ fn explanation_renders_as_a_tree() {
     assert_eq!(lines[5], "  green_seat → seat_1 (as above)");
     assert_eq!(lines.len(), 6);
 }
+
+#[test]
+fn a_pin_keeps_only_the_chosen_instance_of_the_pinned_descriptor() {
+    let map = kitchen();
+    let pins = [("brown_bag".to_owned(), "bag_2".to_owned())].into();
+    let g = Grounder::new(&map, Frame::Map).with_pins(pins);
+    assert_eq!(g.pins().get("brown_bag").map(String::as_str), Some("bag_2"));
+    let got = g.ground(&parse_referent("brown_bag").unwrap()).unwrap();
+    assert_eq!(got.ids, ["bag_2"]);
+    assert_eq!(got.indices, [6]);
+    // Only the pinned text itself: another descriptor is resolved as before.
+    let kettles = g.ground(&parse_referent("kettle").unwrap()).unwrap();
+    assert_eq!(kettles.ids, ["kettle_1", "kettle_2"]);
+}
+
+#[test]
+fn a_pin_to_an_instance_the_descriptor_does_not_match_names_it() {
+    let map = kitchen();
+    let pins = [("kettle".to_owned(), "sink_1".to_owned())].into();
+    let g = Grounder::new(&map, Frame::Map).with_pins(pins);
+    let e = g.ground(&parse_referent("kettle").unwrap()).unwrap_err();
+    assert!(
+        matches!(&e, Error::BadPin { id, candidates, .. }
+            if id == "sink_1" && candidates == &["kettle_1", "kettle_2"]),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "`kettle` is pinned to `sink_1`, which is not among its matches (kettle_1, kettle_2)"
+    );
+    // A pinned descriptor that matches nothing keeps its own diagnosis.
+    let pins = [("piano".to_owned(), "sink_1".to_owned())].into();
+    let g = Grounder::new(&map, Frame::Map).with_pins(pins);
+    let e = g.resolve(&parse_referent("piano").unwrap()).unwrap_err();
+    assert!(matches!(e, Error::UnknownLabel { .. }), "{e:?}");
+}
