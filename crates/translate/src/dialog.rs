@@ -12,14 +12,22 @@
 //! a plain pipe (no TTY needed) and is tested with in-memory buffers. With
 //! [`DialogOptions::yes`] it prints everything and accepts every question.
 //!
+//! With a [`ReferentLister`] (a scene to ground in: `limp plan --interactive`), each
+//! referent is followed by a numbered table of the objects it grounds to (id, label,
+//! position, planar distance from the robot's start). For a referent that matched several
+//! objects the dialog asks which one: a number pins the referent to that object
+//! ([`DialogOutcome::pins`]), `a` (or an empty line) keeps all, `r` rephrases (as an "n"
+//! to the referents).
+//!
 //! Aliases are `limp_automaton::alias`'s: `A B C D E H I J K L N O P Q S T V Y Z`, then
 //! `A2 B2 ...`, skipping the letters that are LTL operators so that `F A` never reads as
 //! `FF`.
 
+use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 
 use limp_automaton::{TaskAutomaton, alias, guard_formula_by};
-use limp_ltl::{Atom, Formula};
+use limp_ltl::{Atom, Formula, Referent};
 
 pub use crate::llm::VerificationType;
 use crate::llm::{LlmError, LlmTranslation, LlmTranslator};
@@ -162,7 +170,29 @@ pub struct DialogOutcome {
     pub formula: Formula<Atom>,
     /// The corrections made on the way, in order.
     pub corrections: Vec<(VerificationType, String)>,
+    /// The referents the person pinned to one object (canonical descriptor → object id),
+    /// from the accepted formula's round.
+    pub pins: BTreeMap<String, String>,
 }
+
+/// One object of the scene that a referent grounds to, as the dialog lists it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatchedObject {
+    /// The object's id (what a pin names).
+    pub id: String,
+    /// Its label.
+    pub label: String,
+    /// Its centre's x, map frame, metres.
+    pub x: f64,
+    /// Its centre's y, map frame, metres.
+    pub y: f64,
+    /// Planar distance from the robot's start, metres.
+    pub distance: f64,
+}
+
+/// The objects a referent grounds to in the scene, in the scene's order; `Err` says why it
+/// cannot be grounded. The dialog's crate knows no scene: the caller grounds.
+pub type ReferentLister<'a> = dyn Fn(&Referent) -> Result<Vec<MatchedObject>, String> + 'a;
 
 /// The letter aliases of a formula's atoms, in order of first occurrence.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -253,13 +283,20 @@ pub fn task_structure(formula: &Formula<Atom>) -> Result<Vec<Formula<Atom>>, Str
 /// Runs the dialog until the person accepts a formula.
 ///
 /// `subgoals` gives the transition guards along the task automaton's selected path for
-/// a formula (its task structure); `reviser` turns a rejection into a new formula.
+/// a formula (its task structure); `objects`, when there is a scene, the objects each
+/// referent grounds to (listed, and chosen from); `reviser` turns a rejection into a new
+/// formula.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the dialog's inputs, each distinct"
+)]
 pub fn verify(
     input: &mut impl BufRead,
     output: &mut impl Write,
     instruction: &str,
     formula: Formula<Atom>,
     subgoals: &TaskStructure<'_>,
+    objects: Option<&ReferentLister<'_>>,
     reviser: &mut dyn Reviser,
     options: DialogOptions,
 ) -> Result<DialogOutcome, DialogError> {
@@ -268,23 +305,31 @@ pub fn verify(
     loop {
         let aliases = Aliases::of(&formula);
         show_formula(output, instruction, &formula, &aliases)?;
-        let rejected = if ask(input, output, options, &referent_block(&formula))? {
+        let referents = match objects {
+            None => ask(input, output, options, &referent_block(&formula))?.then(BTreeMap::new),
+            Some(lister) => choose_objects(input, output, options, &formula, lister)?,
+        };
+        let rejected = if let Some(pins) = referents {
             let guards = subgoals(&formula).map_err(DialogError::TaskStructure)?;
             if ask(input, output, options, &task_block(&guards, &aliases))? {
-                None
+                Ok(pins)
             } else {
-                Some(VerificationType::TaskStructure)
+                Err(VerificationType::TaskStructure)
             }
         } else {
-            Some(VerificationType::Referent)
+            Err(VerificationType::Referent)
         };
-        let Some(kind) = rejected else {
-            writeln!(output, "Verified LTL formula: {formula}")?;
-            output.flush()?;
-            return Ok(DialogOutcome {
-                formula,
-                corrections,
-            });
+        let kind = match rejected {
+            Ok(pins) => {
+                writeln!(output, "Verified LTL formula: {formula}")?;
+                output.flush()?;
+                return Ok(DialogOutcome {
+                    formula,
+                    corrections,
+                    pins,
+                });
+            }
+            Err(kind) => kind,
         };
         if corrections.len() >= options.max_rounds {
             return Err(DialogError::TooManyRounds(corrections.len()));
@@ -315,10 +360,12 @@ fn show_formula(
     Ok(())
 }
 
+const REFERENT_HEADER: &str =
+    "I extracted this list of relevant objects based on your instruction:";
+const REFERENT_QUESTION: &str = "Does this match your intention? (y/n)";
+
 fn referent_block(formula: &Formula<Atom>) -> String {
-    let mut text = format!(
-        "{RULE}\nReferent Verification\n{RULE}\nI extracted this list of relevant objects based on your instruction:\n"
-    );
+    let mut text = format!("{RULE}\nReferent Verification\n{RULE}\n{REFERENT_HEADER}\n");
     let referents = formula.skill_arguments();
     if referents.is_empty() {
         text.push_str("    (none)\n");
@@ -326,8 +373,154 @@ fn referent_block(formula: &Formula<Atom>) -> String {
     for r in referents {
         text.push_str(&format!("    * {r}\n"));
     }
-    text.push_str("Does this match your intention? (y/n)");
+    text.push_str(REFERENT_QUESTION);
     text
+}
+
+/// What the person made of a referent's matches.
+enum Choice {
+    /// Keep every match.
+    All,
+    /// Pin the referent to this match.
+    One(usize),
+    /// Rephrase the instruction.
+    Rephrase,
+}
+
+/// The referent verification with a scene: every referent with the table of its matches,
+/// a choice among several, then the y/n question. `None` when the person rephrases or
+/// answers "n"; otherwise the pins chosen.
+fn choose_objects(
+    input: &mut impl BufRead,
+    output: &mut impl Write,
+    options: DialogOptions,
+    formula: &Formula<Atom>,
+    lister: &ReferentLister<'_>,
+) -> Result<Option<BTreeMap<String, String>>, DialogError> {
+    writeln!(
+        output,
+        "{RULE}\nReferent Verification\n{RULE}\n{REFERENT_HEADER}"
+    )?;
+    let referents = formula.skill_arguments();
+    if referents.is_empty() {
+        writeln!(output, "    (none)")?;
+    }
+    let mut pins = BTreeMap::new();
+    for r in referents {
+        writeln!(output, "    * {r}")?;
+        let matches = match lister(r) {
+            Ok(matches) => matches,
+            Err(why) => {
+                writeln!(output, "        (not grounded: {why})")?;
+                continue;
+            }
+        };
+        write!(output, "{}", object_table(&matches))?;
+        if matches.len() < 2 {
+            continue;
+        }
+        match ask_choice(input, output, options, &r.to_string(), matches.len())? {
+            Choice::All => {}
+            Choice::One(k) => {
+                if let Some(object) = matches.get(k) {
+                    writeln!(output, "Pinned {r} to {}.", object.id)?;
+                    pins.insert(r.to_string(), object.id.clone());
+                }
+            }
+            Choice::Rephrase => return Ok(None),
+        }
+    }
+    Ok(ask(input, output, options, REFERENT_QUESTION)?.then_some(pins))
+}
+
+/// The numbered, aligned table of a referent's matches (indented under the referent).
+fn object_table(matches: &[MatchedObject]) -> String {
+    if matches.is_empty() {
+        return "        (no object in the scene matches)\n".to_owned();
+    }
+    let header = ["#", "id", "label", "x", "y", "distance"];
+    let rows: Vec<[String; 6]> = matches
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            [
+                (k + 1).to_string(),
+                m.id.clone(),
+                m.label.clone(),
+                format!("{:.2}", m.x),
+                format!("{:.2}", m.y),
+                format!("{:.2} m", m.distance),
+            ]
+        })
+        .collect();
+    let mut widths = header.map(|h| h.chars().count());
+    for row in &rows {
+        for (w, cell) in widths.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    // Numbers right-aligned, text left-aligned.
+    let right = [true, false, false, true, true, true];
+    let line = |cells: [&str; 6]| {
+        let mut text = String::from("       ");
+        for ((cell, w), r) in cells.iter().zip(widths).zip(right) {
+            if r {
+                text.push_str(&format!(" {cell:>w$}"));
+            } else {
+                text.push_str(&format!(" {cell:<w$}"));
+            }
+        }
+        format!("{}\n", text.trim_end())
+    };
+    let mut text = line(header);
+    for row in &rows {
+        text.push_str(&line(row.each_ref().map(String::as_str)));
+    }
+    text
+}
+
+/// Asks which of `count` matches of `referent` is meant.
+fn ask_choice(
+    input: &mut impl BufRead,
+    output: &mut impl Write,
+    options: DialogOptions,
+    referent: &str,
+    count: usize,
+) -> Result<Choice, DialogError> {
+    let question = format!(
+        "Which {referent} do you mean? A number (1-{count}) picks one, a (or empty) keeps all, r rephrases:"
+    );
+    writeln!(output, "{question}")?;
+    if options.yes {
+        writeln!(output, "> a (--yes)")?;
+        return Ok(Choice::All);
+    }
+    let mut last = String::new();
+    for _ in 0..MAX_REASKS {
+        write!(output, "> ")?;
+        output.flush()?;
+        let Some(line) = read_line(input)? else {
+            return Err(DialogError::InputEnded { question });
+        };
+        let answer = line.trim().to_ascii_lowercase();
+        match answer.as_str() {
+            "" | "a" | "all" => return Ok(Choice::All),
+            "r" | "rephrase" => return Ok(Choice::Rephrase),
+            _ => {}
+        }
+        if let Ok(k) = answer.parse::<usize>()
+            && (1..=count).contains(&k)
+        {
+            return Ok(Choice::One(k - 1));
+        }
+        writeln!(output, "Please answer a number from 1 to {count}, a or r.")?;
+        last = line.trim().to_owned();
+    }
+    Err(DialogError::NoAnswer {
+        question,
+        tries: MAX_REASKS,
+        last,
+    })
 }
 
 fn task_block(guards: &[Formula<Atom>], aliases: &Aliases) -> String {
@@ -464,6 +657,7 @@ mod tests {
             "Bring the green plush toy to the whiteboard in front of it",
             limp_ltl::parse(SEED).unwrap(),
             &seed_subgoals,
+            None,
             &mut reviser,
             options,
         );
@@ -630,6 +824,7 @@ Does this match your intention? (y/n)
             "x",
             f,
             &task_structure,
+            None,
             &mut reviser,
             DialogOptions::default(),
         )
@@ -639,6 +834,170 @@ Does this match your intention? (y/n)
             out.contains("Subgoal_4:\n    Logical Expression: D\n"),
             "{out}"
         );
+    }
+
+    /// Two whiteboards, one toy; the whiteboard referent of the revised formula too.
+    fn seed_objects(r: &Referent) -> Result<Vec<MatchedObject>, String> {
+        let object = |id: &str, label: &str, x: f64, y: f64| MatchedObject {
+            id: id.to_owned(),
+            label: label.to_owned(),
+            x,
+            y,
+            distance: x.hypot(y),
+        };
+        match r.name.as_str() {
+            "green_plush_toy" => Ok(vec![object("plush_toy_green", "green plush toy", 3.0, 4.0)]),
+            "whiteboard" => Ok(vec![
+                object("whiteboard_1", "whiteboard", -1.5, 12.25),
+                object("whiteboard_2", "large whiteboard", 6.0, -8.0),
+            ]),
+            other => Err(format!("no instance is labelled like `{other}`")),
+        }
+    }
+
+    fn run_with_objects(
+        answers: &str,
+        options: DialogOptions,
+    ) -> (Result<DialogOutcome, DialogError>, String, Vec<String>) {
+        let mut input = Cursor::new(answers.as_bytes().to_vec());
+        let mut output = Vec::new();
+        let mut asked = Vec::new();
+        let mut reviser =
+            FnReviser::new("Please type the corrected instruction:", |_, text: &str| {
+                asked.push(text.to_owned());
+                limp_ltl::parse("F near[whiteboard]").map_err(|e| e.to_string())
+            });
+        let result = verify(
+            &mut input,
+            &mut output,
+            "Bring the green plush toy to the whiteboard in front of it",
+            limp_ltl::parse(SEED).unwrap(),
+            &seed_subgoals,
+            Some(&seed_objects),
+            &mut reviser,
+            options,
+        );
+        drop(reviser);
+        (result, String::from_utf8(output).unwrap(), asked)
+    }
+
+    const BOARD: &str = "whiteboard::isinfrontof(green_plush_toy)";
+
+    #[test]
+    fn matched_objects_are_listed_and_a_number_pins_the_referent() {
+        let (result, out, asked) = run_with_objects("2\ny\ny\n", DialogOptions::default());
+        let outcome = result.unwrap();
+        assert!(asked.is_empty());
+        assert_eq!(
+            outcome.pins,
+            BTreeMap::from([(BOARD.to_owned(), "whiteboard_2".to_owned())])
+        );
+        let expected = "\
+**************
+Referent Verification
+**************
+I extracted this list of relevant objects based on your instruction:
+    * green_plush_toy
+        # id              label              x    y distance
+        1 plush_toy_green green plush toy 3.00 4.00   5.00 m
+    * whiteboard::isinfrontof(green_plush_toy)
+        # id           label                x     y distance
+        1 whiteboard_1 whiteboard       -1.50 12.25  12.34 m
+        2 whiteboard_2 large whiteboard  6.00 -8.00  10.00 m
+Which whiteboard::isinfrontof(green_plush_toy) do you mean? A number (1-2) picks one, a (or empty) keeps all, r rephrases:
+> Pinned whiteboard::isinfrontof(green_plush_toy) to whiteboard_2.
+Does this match your intention? (y/n)
+> **************
+Task Structure Verification
+";
+        assert!(out.contains(expected), "{out}");
+        // One match asks nothing.
+        assert_eq!(out.matches("do you mean?").count(), 1);
+    }
+
+    #[test]
+    fn a_or_empty_keeps_all_and_bad_choices_are_asked_again() {
+        for answers in ["a\ny\ny\n", "\ny\ny\n", "3\nmaybe\nALL\ny\ny\n"] {
+            let (result, out, _) = run_with_objects(answers, DialogOptions::default());
+            assert!(result.unwrap().pins.is_empty(), "{answers:?}");
+            assert!(!out.contains("Pinned"), "{out}");
+        }
+        let (_, out, _) = run_with_objects("3\nmaybe\nall\ny\ny\n", DialogOptions::default());
+        assert_eq!(
+            out.matches("Please answer a number from 1 to 2, a or r.")
+                .count(),
+            2
+        );
+        let (result, _, _) = run_with_objects("0\nx\n9\n", DialogOptions::default());
+        assert!(matches!(
+            result.unwrap_err(),
+            DialogError::NoAnswer { tries: 3, .. }
+        ));
+        let (result, _, _) = run_with_objects("", DialogOptions::default());
+        let e = result.unwrap_err();
+        assert!(e.to_string().contains("Which whiteboard"), "{e}");
+    }
+
+    #[test]
+    fn r_rephrases_and_the_new_formulas_referents_are_chosen_again() {
+        let (result, out, asked) =
+            run_with_objects("r\nthe whiteboard\n1\ny\ny\n", DialogOptions::default());
+        let outcome = result.unwrap();
+        assert_eq!(asked, ["the whiteboard"]);
+        assert_eq!(
+            outcome.corrections,
+            vec![(VerificationType::Referent, "the whiteboard".to_owned())]
+        );
+        assert_eq!(outcome.formula.to_string(), "F near[whiteboard]");
+        assert_eq!(
+            outcome.pins,
+            BTreeMap::from([("whiteboard".to_owned(), "whiteboard_1".to_owned())])
+        );
+        assert_eq!(out.matches("do you mean?").count(), 2);
+    }
+
+    #[test]
+    fn pins_of_a_rejected_round_are_dropped_and_yes_keeps_all() {
+        // Pinned, then "n": the revised formula's round chooses nothing.
+        let (result, _, _) =
+            run_with_objects("2\nn\nthe whiteboard\na\ny\ny\n", DialogOptions::default());
+        assert!(result.unwrap().pins.is_empty());
+        let (result, out, _) = run_with_objects(
+            "",
+            DialogOptions {
+                yes: true,
+                ..DialogOptions::default()
+            },
+        );
+        assert!(result.unwrap().pins.is_empty());
+        assert_eq!(out.matches("> a (--yes)").count(), 1);
+    }
+
+    #[test]
+    fn a_referent_that_cannot_be_grounded_says_why() {
+        let mut input = Cursor::new(b"y\ny\n".to_vec());
+        let mut output = Vec::new();
+        let mut reviser = FnReviser::new("?", |_, _: &str| Err("unused".to_owned()));
+        verify(
+            &mut input,
+            &mut output,
+            "x",
+            limp_ltl::parse("F near[piano]").unwrap(),
+            &task_structure,
+            Some(&seed_objects),
+            &mut reviser,
+            DialogOptions::default(),
+        )
+        .unwrap();
+        let out = String::from_utf8(output).unwrap();
+        assert!(
+            out.contains(
+                "    * piano\n        (not grounded: no instance is labelled like `piano`)\n"
+            ),
+            "{out}"
+        );
+        let empty = object_table(&[]);
+        assert_eq!(empty, "        (no object in the scene matches)\n");
     }
 
     #[test]
