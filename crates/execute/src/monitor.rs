@@ -246,6 +246,7 @@ impl ExecutedTrace {
             steps,
             verified: false,
             verification_error: None,
+            pins: std::collections::BTreeMap::new(),
         }
     }
 }

@@ -1,6 +1,8 @@
 //! The plan: what the planner produces and the verifier checks, serialised as the plan
 //! JSON of `docs/plan-json.md`. Positions are map-frame metres.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 /// A complete task-and-motion plan.
@@ -30,6 +32,10 @@ pub struct Plan {
     /// Why the verifier rejected the plan, when it did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verification_error: Option<String>,
+    /// Referents pinned to one instance (canonical descriptor → instance id), as the
+    /// person chose in the interactive dialog; grounding keeps only that instance.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub pins: BTreeMap<String, String>,
 }
 
 /// One referent and its instances.

@@ -329,6 +329,7 @@ fn plan_resumed(
         steps,
         verified: false,
         verification_error: None,
+        pins: std::collections::BTreeMap::new(),
     };
     let verdict = verify_from(&plan, &task, &world, env, config.trace_step, initial);
     plan.verified = verdict.is_ok();
