@@ -2,6 +2,7 @@
 
 use limp_crd::{Grounder, LabelMatcher, Referent, Resolution, SemanticMap};
 use limp_scene_io::Scene;
+use limp_translate::dialog::MatchedObject;
 
 use crate::error::{Error, Result};
 use crate::options::Options;
@@ -36,10 +37,11 @@ pub fn ground(scene: &Scene, referent: &Referent, options: &Options) -> Result<G
 }
 
 /// The grounder of `scene`'s semantic map `map` under `options` (with its label
-/// similarity, when there is one).
+/// similarity, when there is one, and its pins).
 pub(crate) fn grounder<'m>(scene: &Scene, map: &'m SemanticMap, options: &Options) -> Grounder<'m> {
-    let grounder =
-        Grounder::new(map, options.frame.in_scene(scene)).with_config(options.comparators);
+    let grounder = Grounder::new(map, options.frame.in_scene(scene))
+        .with_config(options.comparators)
+        .with_pins(options.pins.clone());
     match &options.label_similarity {
         None => grounder,
         Some(hook) => {
@@ -51,4 +53,28 @@ pub(crate) fn grounder<'m>(scene: &Scene, map: &'m SemanticMap, options: &Option
             grounder.with_matcher(matcher)
         }
     }
+}
+
+/// The objects `referent` grounds to in `scene` under `options`, as the interactive dialog
+/// lists them (planar distance from the robot's start); `Err` says why there are none.
+pub(crate) fn matched_objects(
+    grounder: &Grounder<'_>,
+    scene: &Scene,
+    referent: &Referent,
+) -> std::result::Result<Vec<MatchedObject>, String> {
+    let resolution = grounder.ground(referent).map_err(|e| e.to_string())?;
+    if let Some(failure) = grounder.diagnose(&resolution) {
+        return Err(failure.to_string());
+    }
+    let start = scene.robot().start;
+    Ok(resolution
+        .instances(grounder.map())
+        .map(|i| MatchedObject {
+            id: i.id.clone(),
+            label: i.label.clone(),
+            x: i.center.x,
+            y: i.center.y,
+            distance: (i.center.x - start.x).hypot(i.center.y - start.y),
+        })
+        .collect())
 }

@@ -1,5 +1,6 @@
 //! The settings of one pipeline run, with the CLI's documented defaults.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use limp_crd::{ComparatorConfig, Frame, LabelSimilarity};
@@ -111,6 +112,9 @@ pub struct Options {
     /// Label similarity for grounding, beyond the rules (none: the rules alone, as the
     /// CLI).
     pub label_similarity: Option<SimilarityHook>,
+    /// Referents pinned to one instance (canonical descriptor → instance id), as chosen in
+    /// the interactive dialog: grounding keeps only that instance (none).
+    pub pins: BTreeMap<String, String>,
 }
 
 impl Default for Options {
@@ -124,6 +128,7 @@ impl Default for Options {
             comparators: ComparatorConfig::default(),
             trace_step: planner.trace_step,
             label_similarity: None,
+            pins: BTreeMap::new(),
         }
     }
 }

@@ -49,19 +49,30 @@ pub fn plan(
         &options.planner_config(),
     )
     .map_err(Error::Plan)?;
+    let outcome = match outcome {
+        PlanOutcome::Planned(mut plan) => {
+            plan.pins.clone_from(&options.pins);
+            PlanOutcome::Planned(plan)
+        }
+        infeasible @ PlanOutcome::Infeasible(_) => infeasible,
+    };
     Ok(PlanRun { outcome, maps })
 }
 
 /// Re-verifies `plan` in `scene`, however it was made: collisions, skill preconditions
 /// and the task automaton of the plan's formula, read densely every
-/// [`Options::trace_step`]. The inner result is the verdict.
+/// [`Options::trace_step`]. The inner result is the verdict. The plan's pins
+/// ([`Plan::pins`]) are added to those of `options` (the plan's win), so a plan made
+/// with a choice in the dialog is grounded the same way.
 ///
 /// # Errors
 /// [`Error::Verify`] when the plan's formula does not parse or is not a task, or a
-/// referent grounds to nothing.
+/// referent grounds to nothing or not to its pinned instance.
 pub fn verify(plan: &Plan, scene: &Scene, options: &Options) -> Result<Result<(), Violation>> {
     let map = scene.semantic_map();
-    let grounder = grounder(scene, &map, options);
+    let mut options = options.clone();
+    options.pins.extend(plan.pins.clone());
+    let grounder = grounder(scene, &map, &options);
     limp_planner::verify_plan(plan, &environment(scene), &grounder, options.trace_step)
         .map_err(Error::Verify)
 }

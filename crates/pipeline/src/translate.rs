@@ -2,17 +2,23 @@
 //! verification dialog (seed Listing 4) over streams the shell gives, or one of the
 //! NLMap-SayCan / Code-as-Policies baselines.
 
+use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::sync::Arc;
 
 use limp_ltl::{Atom, Formula};
-use limp_translate::dialog::{self, DialogOptions, FnReviser, LlmReviser, Reviser};
+use limp_scene_io::Scene;
+use limp_translate::dialog::{
+    self, DialogOptions, DialogOutcome, FnReviser, LlmReviser, MatchedObject, Reviser,
+};
 use limp_translate::llm::baselines::{self, Baseline, BaselinePlan};
 use limp_translate::llm::retrieval::{Embedder, ExampleBank, ExampleIndex};
 use limp_translate::llm::{ChatClient, LlmConfig, LlmError, LlmTranslation, LlmTranslator};
 use limp_translate::{OfflineTranslator, Translation, Translator as _};
 
 use crate::error::{Error, Result};
+use crate::ground::{grounder, matched_objects};
+use crate::options::Options;
 
 /// Which translator turns the instruction into CRD-LTL.
 #[derive(Debug, Clone)]
@@ -65,11 +71,18 @@ pub struct Dialog<'a> {
     pub output: &'a mut dyn Write,
     /// Accept every question without reading `input`.
     pub yes: bool,
+    /// The scene to ground the referents in, with the grounding options: each referent
+    /// is shown with the objects it matches, and the person may pin it to one of several
+    /// ([`Translated::pins`]). `None`: the referents alone.
+    pub scene: Option<(&'a Scene, &'a Options)>,
 }
 
 impl std::fmt::Debug for Dialog<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Dialog").field("yes", &self.yes).finish()
+        f.debug_struct("Dialog")
+            .field("yes", &self.yes)
+            .field("scene", &self.scene.map(|(s, _)| s.name()))
+            .finish()
     }
 }
 
@@ -80,21 +93,32 @@ impl Dialog<'_> {
         instruction: &str,
         formula: Formula<Atom>,
         reviser: &mut dyn Reviser,
-    ) -> Result<Formula<Atom>> {
+    ) -> Result<DialogOutcome> {
         let options = DialogOptions {
             yes: self.yes,
             ..DialogOptions::default()
         };
+        let map = self.scene.map(|(scene, _)| scene.semantic_map());
+        let grounding = self
+            .scene
+            .zip(map.as_ref())
+            .map(|((scene, options), map)| (scene, grounder(scene, map, options)));
+        let lister = grounding.as_ref().map(|(scene, grounder)| {
+            move |r: &limp_ltl::Referent| -> std::result::Result<Vec<MatchedObject>, String> {
+                matched_objects(grounder, scene, r)
+            }
+        });
         let outcome = dialog::verify(
             &mut self.input,
             &mut self.output,
             instruction,
             formula,
             &dialog::task_structure,
+            lister.as_ref().map(|l| l as &dialog::ReferentLister<'_>),
             reviser,
             options,
         )?;
-        Ok(outcome.formula)
+        Ok(outcome)
     }
 }
 
@@ -105,6 +129,9 @@ pub struct Translated {
     pub formula: Formula<Atom>,
     /// The translator's own record.
     pub record: TranslationRecord,
+    /// The referents the person pinned to one instance in the dialog (canonical
+    /// descriptor → instance id), for [`Options::pins`]; empty without a dialog.
+    pub pins: BTreeMap<String, String>,
 }
 
 /// A translator's record of how it got to the formula.
@@ -153,6 +180,7 @@ fn translate_offline(instruction: &str, dialog: Option<Dialog<'_>>) -> Result<Tr
         return Ok(Translated {
             formula: translation.formula.clone(),
             record: TranslationRecord::Offline(translation),
+            pins: BTreeMap::new(),
         });
     };
     let formula = translation.formula.clone();
@@ -163,11 +191,12 @@ fn translate_offline(instruction: &str, dialog: Option<Dialog<'_>>) -> Result<Tr
         latest = t;
         Ok(formula)
     });
-    dialog.run(instruction, formula, &mut reviser)?;
+    let outcome = dialog.run(instruction, formula, &mut reviser)?;
     drop(reviser);
     Ok(Translated {
         formula: latest.formula.clone(),
         record: TranslationRecord::Offline(latest),
+        pins: outcome.pins,
     })
 }
 
@@ -190,14 +219,16 @@ fn translate_llm(
         return Ok(Translated {
             formula: translation.formula.clone(),
             record: TranslationRecord::Llm(translation),
+            pins: BTreeMap::new(),
         });
     };
     let mut reviser = LlmReviser::new(translator, translation);
     let formula = reviser.current.formula.clone();
-    let formula = dialog.run(instruction, formula, &mut reviser)?;
+    let outcome = dialog.run(instruction, formula, &mut reviser)?;
     Ok(Translated {
-        formula,
+        formula: outcome.formula,
         record: TranslationRecord::Llm(reviser.current),
+        pins: outcome.pins,
     })
 }
 
@@ -221,5 +252,6 @@ fn plan_baseline(config: &LlmConfig, baseline: Baseline, instruction: &str) -> R
     Ok(Translated {
         formula,
         record: TranslationRecord::Baseline(plan),
+        pins: BTreeMap::new(),
     })
 }

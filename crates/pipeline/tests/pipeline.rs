@@ -163,6 +163,7 @@ fn translate_with_answers(answers: &[u8]) -> (String, limp_pipeline::Result<Tran
             input: &mut input,
             output: &mut output,
             yes: false,
+            scene: None,
         }),
     );
     (String::from_utf8_lossy(&output).into_owned(), translated)
@@ -295,4 +296,94 @@ fn the_llm_translator_takes_its_examples_from_the_embedder() {
         assert!(prompt.contains(mug), "{mug} is not in the prompt");
     }
     assert_eq!(prompt.matches("Input_instruction:").count(), 3);
+}
+
+/// "go to the table" in lab_lounge, through the dialog with the scene and `answers`.
+fn table_dialog(answers: &[u8]) -> (String, Translated) {
+    let scene = limp_pipeline::load_scene(&fixture("lab_lounge.json")).unwrap();
+    let options = Options::default();
+    let mut input = Cursor::new(answers.to_vec());
+    let mut output = Vec::new();
+    let translated = limp_pipeline::translate(
+        "go to the table",
+        &Translator::Offline,
+        Some(Dialog {
+            input: &mut input,
+            output: &mut output,
+            yes: false,
+            scene: Some((&scene, &options)),
+        }),
+    )
+    .unwrap();
+    (String::from_utf8_lossy(&output).into_owned(), translated)
+}
+
+#[test]
+fn the_dialog_lists_the_matched_tables_and_a_choice_pins_the_plan() {
+    let scene = limp_pipeline::load_scene(&fixture("lab_lounge.json")).unwrap();
+    let (shown, translated) = table_dialog(b"2\ny\ny\n");
+    let table = "    * table
+        # id      label    x     y distance
+        1 table_1 table 3.65 11.00   5.66 m
+        2 table_2 table 8.60  6.30   7.61 m
+Which table do you mean?";
+    assert!(shown.contains(table), "{shown}");
+    assert!(shown.contains("Pinned table to table_2."), "{shown}");
+    let pins = translated.pins.clone();
+    assert_eq!(pins.get("table").map(String::as_str), Some("table_2"));
+    let options = Options {
+        pins,
+        ..Options::default()
+    };
+    let run = limp_pipeline::plan(&scene, &translated.formula, None, &options).unwrap();
+    let PlanOutcome::Planned(plan) = run.outcome else {
+        panic!("no plan")
+    };
+    assert!(plan.verified, "{:?}", plan.verification_error);
+    let targets: Vec<_> = plan
+        .steps
+        .iter()
+        .filter_map(|s| s.target_id.as_deref())
+        .collect();
+    assert_eq!(targets, ["table_2"]);
+    assert_eq!(plan.referents[0].resolved.len(), 1);
+    // The pins travel in the plan JSON, and verify grounds with them.
+    let json = plan.to_json().unwrap();
+    assert!(
+        json.contains("\"pins\": {\n    \"table\": \"table_2\"\n  }"),
+        "{json}"
+    );
+    let read = limp_pipeline::Plan::from_json(&json).unwrap();
+    assert_eq!(read, plan);
+    assert_eq!(
+        limp_pipeline::verify(&read, &scene, &Options::default()).unwrap(),
+        Ok(())
+    );
+    // A pin to an instance the referent does not match is an error naming it.
+    let mut bad = read.clone();
+    bad.pins.insert("table".to_owned(), "chair_1".to_owned());
+    let e = limp_pipeline::verify(&bad, &scene, &Options::default()).unwrap_err();
+    assert!(
+        e.to_string().contains("chair_1") || format!("{e:?}").contains("chair_1"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn keeping_all_matches_leaves_the_grounding_unchanged() {
+    let scene = limp_pipeline::load_scene(&fixture("lab_lounge.json")).unwrap();
+    let (shown, translated) = table_dialog(b"a\ny\ny\n");
+    assert!(shown.contains("Which table do you mean?"), "{shown}");
+    assert!(translated.pins.is_empty());
+    let plain = limp_pipeline::translate("go to the table", &Translator::Offline, None).unwrap();
+    let options = Options::default();
+    let with = limp_pipeline::plan(&scene, &translated.formula, None, &options).unwrap();
+    let without = limp_pipeline::plan(&scene, &plain.formula, None, &options).unwrap();
+    assert_eq!(with, without);
+    let PlanOutcome::Planned(plan) = with.outcome else {
+        panic!("no plan")
+    };
+    assert!(plan.pins.is_empty());
+    assert!(!plan.to_json().unwrap().contains("pins"));
+    assert_eq!(plan.referents[0].resolved.len(), 2);
 }
