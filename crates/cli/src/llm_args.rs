@@ -11,7 +11,8 @@
 use std::io::Write;
 use std::time::Duration;
 
-use limp_pipeline::{Baseline, Dialog, Translated, TranslationRecord, Translator};
+use limp_pipeline::{Baseline, Dialog, Options, Translated, TranslationRecord, Translator};
+use limp_scene_io::Scene;
 use limp_translate::dialog;
 use limp_translate::llm::{LlmConfig, LlmError, LlmTranslation};
 
@@ -79,11 +80,14 @@ pub fn config(args: &LlmArgs) -> anyhow::Result<LlmConfig> {
 }
 
 /// Translates with `translator`; with `--interactive`, the verification dialog reads
-/// answers from stdin and writes its questions to stderr.
+/// answers from stdin and writes its questions to stderr. With a `scene` (`limp plan`)
+/// the dialog lists the objects each referent matches and lets the person pin one
+/// ([`Translated::pins`]).
 pub fn translate(
     translator: &Translator,
     dialog_args: &DialogArgs,
     instruction: &str,
+    scene: Option<(&Scene, &Options)>,
 ) -> Result<Translated, limp_pipeline::Error> {
     if !dialog_args.interactive {
         return limp_pipeline::translate(instruction, translator, None);
@@ -95,6 +99,7 @@ pub fn translate(
         input: &mut input,
         output: &mut output,
         yes: dialog_args.yes,
+        scene,
     };
     limp_pipeline::translate(instruction, translator, Some(dialog))
 }
@@ -111,12 +116,13 @@ pub fn run_translate(
     out: &mut impl Write,
 ) -> anyhow::Result<Status> {
     let translated = config(llm).map(Translator::Llm).and_then(|translator| {
-        translate(&translator, dialog_args, instruction).map_err(anyhow::Error::from)
+        translate(&translator, dialog_args, instruction, None).map_err(anyhow::Error::from)
     });
     let (formula, translation) = match translated {
         Ok(Translated {
             formula,
             record: TranslationRecord::Llm(translation),
+            ..
         }) => (formula, translation),
         Ok(_) => anyhow::bail!("the LLM translator gave another translator's record"),
         Err(e)

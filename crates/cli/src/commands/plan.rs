@@ -6,12 +6,14 @@
 //! this is its shell. Exit 1 when no plan exists (the reason names the failing subgoal),
 //! 2 on bad input.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use limp_ltl::{Atom, Formula};
 use limp_pipeline::{Options, Plan, PlanOutcome, Translator, step_label};
+use limp_scene_io::Scene;
 
 use crate::diagnostics::render_parse_error;
 use crate::exit::Status;
@@ -84,10 +86,11 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     options.fmt_samples = args.fmt_samples;
     options.seed = args.seed;
     let scene = limp_pipeline::load_scene(&args.map)?;
-    let formula = match formula(&args)? {
+    let (formula, pins) = match formula(&args, &scene, &options)? {
         Some(f) => f,
         None => return Ok(Status::NoAnswer),
     };
+    options.pins.extend(pins);
     let run = limp_pipeline::plan(&scene, &formula, args.instruction.as_deref(), &options)?;
     let plan = match run.outcome {
         PlanOutcome::Planned(plan) => plan,
@@ -131,15 +134,20 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
 }
 
 /// The formula to plan: `--ltl`, a baseline planner's skill sequence, or the translation
-/// of `--instruction`. `None` when the offline translator could not understand the
+/// of `--instruction`, with the referents pinned in the dialog (which grounds them in
+/// `scene` under `options`). `None` when the offline translator could not understand the
 /// instruction (the reason is printed).
-fn formula(args: &Args) -> anyhow::Result<Option<Formula<Atom>>> {
+fn formula(
+    args: &Args,
+    scene: &Scene,
+    options: &Options,
+) -> anyhow::Result<Option<(Formula<Atom>, BTreeMap<String, String>)>> {
     if let Some(text) = &args.ltl {
         let f = limp_ltl::parse(text).map_err(|e| {
             anyhow::Error::msg(render_parse_error(text, &e))
                 .context("the --ltl formula does not parse")
         })?;
-        return Ok(Some(f));
+        return Ok(Some((f, BTreeMap::new())));
     }
     let Some(instruction) = args.instruction.as_deref() else {
         anyhow::bail!("give --instruction TEXT or --ltl FORMULA");
@@ -155,8 +163,13 @@ fn formula(args: &Args) -> anyhow::Result<Option<Formula<Atom>>> {
         (None, TranslatorArg::Llm) => Translator::Llm(llm_args::config(&args.llm)?),
         (None, TranslatorArg::Offline) => Translator::Offline,
     };
-    match llm_args::translate(&translator, &args.dialog, instruction) {
-        Ok(t) => Ok(Some(t.formula)),
+    match llm_args::translate(
+        &translator,
+        &args.dialog,
+        instruction,
+        Some((scene, options)),
+    ) {
+        Ok(t) => Ok(Some((t.formula, t.pins))),
         Err(limp_pipeline::Error::Translate(e)) => {
             writeln!(
                 std::io::stderr().lock(),

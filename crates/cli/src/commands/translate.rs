@@ -102,7 +102,7 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
         };
         return evaluate(&OfflineTranslator::new(), path, &options, &mut out);
     }
-    match crate::llm_args::translate(&Translator::Offline, &args.dialog, instruction) {
+    match crate::llm_args::translate(&Translator::Offline, &args.dialog, instruction, None) {
         Ok(Translated {
             record: TranslationRecord::Offline(t),
             ..
