@@ -300,7 +300,7 @@ fn the_llm_translator_takes_its_examples_from_the_embedder() {
 
 /// "go to the table" in lab_lounge, through the dialog with the scene and `answers`.
 fn table_dialog(answers: &[u8]) -> (String, Translated) {
-    let scene = limp_pipeline::load_scene(&fixture("lab_lounge.json")).unwrap();
+    let scene = limp_pipeline::load_scene(&fixture("lab_lounge.json")).expect("lab_lounge loads");
     let options = Options::default();
     let mut input = Cursor::new(answers.to_vec());
     let mut output = Vec::new();
@@ -314,7 +314,7 @@ fn table_dialog(answers: &[u8]) -> (String, Translated) {
             scene: Some((&scene, &options)),
         }),
     )
-    .unwrap();
+    .expect("the dialog runs");
     (String::from_utf8_lossy(&output).into_owned(), translated)
 }
 

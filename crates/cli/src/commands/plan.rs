@@ -133,6 +133,9 @@ pub fn run(args: Args) -> anyhow::Result<Status> {
     Ok(Status::Success)
 }
 
+/// Referents pinned to one instance in the dialog (canonical descriptor → instance id).
+type Pins = BTreeMap<String, String>;
+
 /// The formula to plan: `--ltl`, a baseline planner's skill sequence, or the translation
 /// of `--instruction`, with the referents pinned in the dialog (which grounds them in
 /// `scene` under `options`). `None` when the offline translator could not understand the
@@ -141,7 +144,7 @@ fn formula(
     args: &Args,
     scene: &Scene,
     options: &Options,
-) -> anyhow::Result<Option<(Formula<Atom>, BTreeMap<String, String>)>> {
+) -> anyhow::Result<Option<(Formula<Atom>, Pins)>> {
     if let Some(text) = &args.ltl {
         let f = limp_ltl::parse(text).map_err(|e| {
             anyhow::Error::msg(render_parse_error(text, &e))
