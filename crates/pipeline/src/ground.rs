@@ -55,8 +55,9 @@ pub(crate) fn grounder<'m>(scene: &Scene, map: &'m SemanticMap, options: &Option
     }
 }
 
-/// The objects `referent` grounds to in `scene` under `options`, as the interactive dialog
-/// lists them (planar distance from the robot's start); `Err` says why there are none.
+/// The objects `referent` grounds to with `grounder` (over `scene`'s semantic map), as the
+/// interactive dialog lists them (planar distance from the robot's start); `Err` says why
+/// there are none.
 pub(crate) fn matched_objects(
     grounder: &Grounder<'_>,
     scene: &Scene,
