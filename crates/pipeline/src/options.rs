@@ -1,5 +1,6 @@
 //! The settings of one pipeline run, with the CLI's documented defaults.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use limp_crd::{ComparatorConfig, Frame, LabelSimilarity};
@@ -115,6 +116,9 @@ pub struct Options {
     /// nearest match within the tolerance band), and a plan that had to choose among
     /// several instances of a singular referent is no plan (`docs/semantics.md`).
     pub strict: bool,
+    /// Referents pinned to one instance (canonical descriptor → instance id), as chosen in
+    /// the interactive dialog: grounding keeps only that instance (none).
+    pub pins: BTreeMap<String, String>,
 }
 
 impl Default for Options {
@@ -129,6 +133,7 @@ impl Default for Options {
             trace_step: planner.trace_step,
             label_similarity: None,
             strict: false,
+            pins: BTreeMap::new(),
         }
     }
 }
