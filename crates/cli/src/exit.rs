@@ -50,13 +50,16 @@ pub fn write_chain(
 }
 
 /// Whether a façade error means "no answer" rather than bad input: a referent of the
-/// formula or plan grounds to nothing in the scene (exit 1, as `limp ground`).
+/// formula or plan grounds to nothing in the scene (exit 1, as `limp ground`). A pin to
+/// an instance the referent does not match is bad input (the plan file is wrong).
 pub fn is_no_answer(error: &limp_pipeline::Error) -> bool {
-    matches!(
-        error,
-        limp_pipeline::Error::Plan(limp_planner::Error::Grounding { .. })
-            | limp_pipeline::Error::Verify(limp_planner::Error::Grounding { .. })
-    )
+    match error {
+        limp_pipeline::Error::Plan(limp_planner::Error::Grounding { source, .. })
+        | limp_pipeline::Error::Verify(limp_planner::Error::Grounding { source, .. }) => {
+            !matches!(source, limp_crd::Error::BadPin { .. })
+        }
+        _ => false,
+    }
 }
 
 fn is_broken_pipe(error: &anyhow::Error) -> bool {
