@@ -643,6 +643,17 @@ mod tests {
         answers: &str,
         options: DialogOptions,
     ) -> (Result<DialogOutcome, DialogError>, String, Vec<String>) {
+        run_listing(answers, options, None)
+    }
+
+    /// The dialog on the seed instruction with scripted `answers`, listing matched objects
+    /// through `objects` when given: its result, its transcript, and the corrections the
+    /// reviser was asked for.
+    fn run_listing(
+        answers: &str,
+        options: DialogOptions,
+        objects: Option<&ReferentLister<'_>>,
+    ) -> (Result<DialogOutcome, DialogError>, String, Vec<String>) {
         let mut input = Cursor::new(answers.as_bytes().to_vec());
         let mut output = Vec::new();
         let mut asked = Vec::new();
@@ -657,7 +668,7 @@ mod tests {
             "Bring the green plush toy to the whiteboard in front of it",
             limp_ltl::parse(SEED).unwrap(),
             &seed_subgoals,
-            None,
+            objects,
             &mut reviser,
             options,
         );
@@ -859,26 +870,7 @@ Does this match your intention? (y/n)
         answers: &str,
         options: DialogOptions,
     ) -> (Result<DialogOutcome, DialogError>, String, Vec<String>) {
-        let mut input = Cursor::new(answers.as_bytes().to_vec());
-        let mut output = Vec::new();
-        let mut asked = Vec::new();
-        let mut reviser =
-            FnReviser::new("Please type the corrected instruction:", |_, text: &str| {
-                asked.push(text.to_owned());
-                limp_ltl::parse("F near[whiteboard]").map_err(|e| e.to_string())
-            });
-        let result = verify(
-            &mut input,
-            &mut output,
-            "Bring the green plush toy to the whiteboard in front of it",
-            limp_ltl::parse(SEED).unwrap(),
-            &seed_subgoals,
-            Some(&seed_objects),
-            &mut reviser,
-            options,
-        );
-        drop(reviser);
-        (result, String::from_utf8(output).unwrap(), asked)
+        run_listing(answers, options, Some(&seed_objects))
     }
 
     const BOARD: &str = "whiteboard::isinfrontof(green_plush_toy)";
