@@ -495,6 +495,32 @@ fn ask_choice(
         writeln!(output, "> a (--yes)")?;
         return Ok(Choice::All);
     }
+    read_answer(
+        input,
+        output,
+        question,
+        &format!("a number from 1 to {count}, a or r"),
+        |answer| match answer {
+            "" | "a" | "all" => Some(Choice::All),
+            "r" | "rephrase" => Some(Choice::Rephrase),
+            _ => answer
+                .parse::<usize>()
+                .ok()
+                .filter(|k| (1..=count).contains(k))
+                .map(|k| Choice::One(k - 1)),
+        },
+    )
+}
+
+/// Reads answers to `question` until `parse` accepts one (given the trimmed, lowercased
+/// line), asking again with "Please answer {expected}." up to [`MAX_REASKS`] lines.
+fn read_answer<T>(
+    input: &mut impl BufRead,
+    output: &mut impl Write,
+    question: String,
+    expected: &str,
+    parse: impl Fn(&str) -> Option<T>,
+) -> Result<T, DialogError> {
     let mut last = String::new();
     for _ in 0..MAX_REASKS {
         write!(output, "> ")?;
@@ -502,18 +528,10 @@ fn ask_choice(
         let Some(line) = read_line(input)? else {
             return Err(DialogError::InputEnded { question });
         };
-        let answer = line.trim().to_ascii_lowercase();
-        match answer.as_str() {
-            "" | "a" | "all" => return Ok(Choice::All),
-            "r" | "rephrase" => return Ok(Choice::Rephrase),
-            _ => {}
+        if let Some(answer) = parse(&line.trim().to_ascii_lowercase()) {
+            return Ok(answer);
         }
-        if let Ok(k) = answer.parse::<usize>()
-            && (1..=count).contains(&k)
-        {
-            return Ok(Choice::One(k - 1));
-        }
-        writeln!(output, "Please answer a number from 1 to {count}, a or r.")?;
+        writeln!(output, "Please answer {expected}.")?;
         last = line.trim().to_owned();
     }
     Err(DialogError::NoAnswer {
@@ -556,26 +574,10 @@ fn ask(
         writeln!(output, "> y (--yes)")?;
         return Ok(true);
     }
-    let mut last = String::new();
-    for _ in 0..MAX_REASKS {
-        write!(output, "> ")?;
-        output.flush()?;
-        let Some(line) = read_line(input)? else {
-            return Err(DialogError::InputEnded { question });
-        };
-        match line.trim().to_ascii_lowercase().as_str() {
-            "y" | "yes" => return Ok(true),
-            "n" | "no" => return Ok(false),
-            _ => {
-                writeln!(output, "Please answer y or n.")?;
-                last = line.trim().to_owned();
-            }
-        }
-    }
-    Err(DialogError::NoAnswer {
-        question,
-        tries: MAX_REASKS,
-        last,
+    read_answer(input, output, question, "y or n", |answer| match answer {
+        "y" | "yes" => Some(true),
+        "n" | "no" => Some(false),
+        _ => None,
     })
 }
 
