@@ -109,6 +109,16 @@ impl ComparatorConfig {
         }
     }
 
+    /// Whether [`ComparatorConfig::tolerance_band`] loosens `comparator`: `isnextto` and
+    /// the four directions (through their range); the others keep their thresholds.
+    pub fn band_widens(comparator: limp_ltl::Comparator) -> bool {
+        use limp_ltl::Comparator::{IsBehind, IsInFrontOf, IsLeftOf, IsNextTo, IsRightOf};
+        matches!(
+            comparator,
+            IsNextTo | IsLeftOf | IsRightOf | IsInFrontOf | IsBehind
+        )
+    }
+
     /// The threshold called `name` (one of [`ComparatorConfig::NAMES`]).
     pub fn get(&self, name: &str) -> Option<f64> {
         let mut copy = *self;

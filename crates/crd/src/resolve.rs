@@ -444,18 +444,12 @@ impl<'r> Session<'_, '_, 'r> {
                 break;
             }
         }
-        // The band widens only `isnextto` and the directional range: a node with neither
-        // would be checked again at the same thresholds.
-        let banded = referent.constraints.iter().any(|c| {
-            matches!(
-                c.comparator,
-                limp_ltl::Comparator::IsNextTo
-                    | limp_ltl::Comparator::IsLeftOf
-                    | limp_ltl::Comparator::IsRightOf
-                    | limp_ltl::Comparator::IsInFrontOf
-                    | limp_ltl::Comparator::IsBehind
-            )
-        });
+        // A node none of whose comparators the band widens would be checked again at the
+        // same thresholds.
+        let banded = referent
+            .constraints
+            .iter()
+            .any(|c| ComparatorConfig::band_widens(c.comparator));
         let graded = g.graded
             && banded
             && !crate::label::is_plural(&referent.name)
